@@ -1,0 +1,114 @@
+/* layout.h - every struct the GPU receives, declared once for C and GLSL (std430).
+ *
+ * Rules: no vec3 in a buffer struct (std430 pads vec3 to 16 bytes; C does not), float[3] instead;
+ * every struct is a multiple of 16 bytes; sizes and offsets are asserted on the C side below and
+ * checked against the linked GL program at start-up by the GL backend. */
+#ifndef RT_KERNELS_LAYOUT_H
+#define RT_KERNELS_LAYOUT_H
+#include "prelude.h"
+
+/* One node of a roped BVH: two 16-byte words.
+ *   word 0: bmin[3], skip
+ *   word 1: bmax[3], leaf
+ * skip  absolute index, local to the node's own tree (0 = that tree's root), of the node where
+ *       traversal continues when the box is missed or after a leaf: the next node in depth-first,
+ *       left-to-right order that is not in this node's subtree. The end is marked by
+ *       skip == the tree's node count, so the loop is Pseudocode 1's "while i < size".
+ *       A hit inner node continues at i + 1 (its left child); a leaf's skip is always i + 1.
+ * leaf  0 for an inner node; for a leaf (first << RT_LEAF_COUNT_BITS) | count, count >= 1:
+ *       a range of triangles (mesh trees) or of instances (the scene tree). */
+#define RT_LEAF_COUNT_BITS 4u
+#define RT_LEAF_COUNT_MASK 15u
+#define RT_LEAF_MAX_COUNT 15u
+#define RT_LEAF_MAX_FIRST 0x0FFFFFFFu
+
+RT_STRUCT_BEGIN(RtNode)
+    float bmin[3];
+    uint skip;
+    float bmax[3];
+    uint leaf;
+RT_STRUCT_END(RtNode)
+
+/* A triangle as intersection needs it, in the leaf order of its tree (so a leaf's range is
+ * contiguous). prim: the triangle's id in its mesh (glTF primitives concatenated). inst: the
+ * instance id in a flattened single-level tree, RT_INVALID_ID otherwise. submesh: the glTF
+ * primitive within the mesh, which selects the (instance, primitive) material. */
+RT_STRUCT_BEGIN(RtTri)
+    float v0[3];
+    uint prim;
+    float v1[3];
+    uint inst;
+    float v2[3];
+    uint submesh;
+RT_STRUCT_END(RtTri)
+
+/* An instance of a mesh tree. Both transforms are 3x4 row-major (x' = m[0]x + m[1]y + m[2]z +
+ * m[3], ...): world_to_object moves rays into the mesh, object_to_world moves hit points back.
+ * The inverse was computed once in double precision on the host. */
+RT_STRUCT_BEGIN(RtInstance)
+    float world_to_object[12];
+    float object_to_world[12];
+    uint node_offset;     /* the mesh tree's root in the node array */
+    uint node_count;      /* the mesh tree's size: its end marker */
+    uint tri_offset;      /* leaf ranges of the mesh tree are relative to this */
+    uint material_offset; /* (instance, submesh) material table: material_offset + submesh */
+    uint mesh;
+    uint flags;           /* RT_INST_* */
+    uint pad0;
+    uint pad1;
+RT_STRUCT_END(RtInstance)
+
+/* RT_INST_IDENTITY: the transform is the identity: the ray is not transformed, so world-space
+ * t and the triangle test are bit-identical to a single-level tree.
+ * RT_INST_FLAT: triangles carry their own instance id (the flattened single-level tree). */
+#define RT_INST_IDENTITY 1u
+#define RT_INST_FLAT 2u
+#define RT_INVALID_ID 0xFFFFFFFFu
+
+/* What the kernels need to know about the whole scene; one per frame. */
+RT_STRUCT_BEGIN(RtSceneHeader)
+    uint scene_node_offset; /* the scene tree over instances */
+    uint scene_node_count;
+    uint num_instances;
+    uint num_tris;
+RT_STRUCT_END(RtSceneHeader)
+
+#ifdef RT_GLSL
+layout(std430, binding = 0) readonly buffer RtNodesBuf { RtNode b_nodes[]; };
+layout(std430, binding = 1) readonly buffer RtTrisBuf { RtTri b_tris[]; };
+layout(std430, binding = 2) readonly buffer RtInstancesBuf { RtInstance b_instances[]; };
+layout(std430, binding = 3) readonly buffer RtHeaderBuf { RtSceneHeader b_header; };
+#define RT_NODE(kg, i) b_nodes[(i)]
+#define RT_TRI(kg, i) b_tris[(i)]
+#define RT_INSTANCE(kg, i) b_instances[(i)]
+#define RT_HEADER(kg) b_header
+#else
+/* The C side of the same buffers: plain pointers, set once per frame, read-only in kernels. */
+typedef struct RtKernelData {
+    const RtNode *nodes;
+    const RtTri *tris;
+    const RtInstance *instances;
+    RtSceneHeader header;
+} RtKernelData;
+#define RT_NODE(kg, i) ((kg)->nodes[(i)])
+#define RT_TRI(kg, i) ((kg)->tris[(i)])
+#define RT_INSTANCE(kg, i) ((kg)->instances[(i)])
+#define RT_HEADER(kg) ((kg)->header)
+
+#include <stddef.h>
+RT_STATIC_ASSERT(sizeof(RtNode) == 32, "RtNode is two 16-byte words");
+RT_STATIC_ASSERT(offsetof(RtNode, skip) == 12, "RtNode.skip");
+RT_STATIC_ASSERT(offsetof(RtNode, bmax) == 16, "RtNode.bmax");
+RT_STATIC_ASSERT(offsetof(RtNode, leaf) == 28, "RtNode.leaf");
+RT_STATIC_ASSERT(sizeof(RtTri) == 48, "RtTri");
+RT_STATIC_ASSERT(offsetof(RtTri, prim) == 12, "RtTri.prim");
+RT_STATIC_ASSERT(offsetof(RtTri, inst) == 28, "RtTri.inst");
+RT_STATIC_ASSERT(offsetof(RtTri, submesh) == 44, "RtTri.submesh");
+RT_STATIC_ASSERT(sizeof(RtInstance) == 128, "RtInstance");
+RT_STATIC_ASSERT(offsetof(RtInstance, object_to_world) == 48, "RtInstance.object_to_world");
+RT_STATIC_ASSERT(offsetof(RtInstance, node_offset) == 96, "RtInstance.node_offset");
+RT_STATIC_ASSERT(offsetof(RtInstance, flags) == 116, "RtInstance.flags");
+RT_STATIC_ASSERT(sizeof(RtSceneHeader) == 16, "RtSceneHeader");
+#endif
+
+#endif

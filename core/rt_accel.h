@@ -1,0 +1,52 @@
+/* rt_accel.h - the two-level roped BVH: a per-mesh pool built once, a scene tree per frame.
+ *
+ * The arrays here are exactly what the kernels read (layout.h): the CPU backend points
+ * RtKernelData at them, the GL backend uploads them. */
+#ifndef RT_ACCEL_H
+#define RT_ACCEL_H
+#include "rt_bvh.h"
+#include "rt_scene.h"
+
+typedef enum rt_flatten {
+    RT_FLATTEN_AUTO = 0, /* single level when instancing buys nothing: each mesh used once,
+                            every transform the identity */
+    RT_FLATTEN_ON = 1,   /* --flatten: one tree over world-space triangles */
+    RT_FLATTEN_OFF = 2
+} rt_flatten;
+
+typedef struct rt_accel_desc {
+    rt_build_desc build;
+    rt_flatten flatten;
+} rt_accel_desc;
+
+typedef struct rt_accel_mesh {
+    uint32_t node_offset, node_count;
+    uint32_t tri_offset, tri_count; /* triangles that made it into the tree */
+    double build_us;                /* builder + rope linking */
+    rt_bvh_stats stats;
+} rt_accel_mesh;
+
+typedef struct rt_accel {
+    RtNode *nodes;            /* mesh trees, then the scene tree */
+    uint32_t num_nodes;
+    RtTri *tris;
+    uint32_t num_tris;
+    RtInstance *instances;    /* by instance id; in flat mode one more: the flat pseudo-instance */
+    uint32_t num_instances;
+    RtSceneHeader header;
+    int flat;
+    rt_accel_mesh *meshes;    /* per rt_mesh (flat mode: one, the world-space tree) */
+    uint32_t num_meshes;
+    rt_bvh_stats scene_stats;
+    double mesh_build_us;     /* the whole pool */
+    double scene_build_us;    /* the scene tree */
+    uint32_t dropped_tris;    /* degenerate or non-finite, left out (they keep their ids) */
+} rt_accel;
+
+rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc, rt_accel **out);
+/* Rebuild only the scene tree (per frame: instances moved). */
+rt_status rt_accel_rebuild_scene(rt_accel *accel, const rt_scene *scene, const rt_accel_desc *desc);
+void rt_accel_release(rt_accel *accel);
+RtKernelData rt_accel_kernel_data(const rt_accel *accel);
+
+#endif

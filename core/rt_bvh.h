@@ -1,0 +1,81 @@
+/* rt_bvh.h - the paper's two builders, rope linking and the tree evaluator.
+ *
+ * Builders (build_naive.c, build_binned.c) produce the same binary tree type (rt_bvh) over a set
+ * of primitive boxes; rope.c flattens it into the roped RtNode array the kernels traverse;
+ * bvh_eval.c measures any roped tree. */
+#ifndef RT_BVH_H
+#define RT_BVH_H
+#include <stdint.h>
+#include "rt_error.h"
+#include "kernels/layout.h"
+
+typedef enum rt_builder {
+    RT_BUILDER_BINNED = 0, /* the paper's method (default) */
+    RT_BUILDER_NAIVE = 1   /* the paper's previous method: the baseline */
+} rt_builder;
+
+/* Zero-initialise, set what you need, and call rt_build_desc_defaults to fill the rest. */
+typedef struct rt_build_desc {
+    rt_builder builder;
+    uint32_t bin_bits; /* Morton prefix bits that define a bin (0: default, see build_binned.c) */
+    uint32_t bin_cap;  /* largest bin; larger bins are split in Morton order (0: default) */
+} rt_build_desc;
+rt_build_desc rt_build_desc_defaults(rt_build_desc desc);
+const char *rt_builder_name(rt_builder b);
+
+/* Builder input: one box and one centroid per primitive (the triangle's vertex average, an
+ * instance's box centre). */
+typedef struct rt_build_input {
+    uint32_t count;
+    const float *bmin;     /* 3 * count */
+    const float *bmax;     /* 3 * count */
+    const float *centroid; /* 3 * count */
+} rt_build_input;
+
+/* The builders' tree: binary; a leaf holds exactly one primitive (the paper pairs single
+ * primitives). Node 'root' is the root; an empty input gives num_nodes == 0. */
+typedef struct rt_bvh_node {
+    float bmin[3], bmax[3];
+    int32_t child[2]; /* -1, -1 for a leaf */
+    uint32_t prim;    /* leaf: the primitive index in the build input */
+} rt_bvh_node;
+
+typedef struct rt_bvh {
+    rt_bvh_node *nodes;
+    uint32_t num_nodes;
+    uint32_t root;
+} rt_bvh;
+
+rt_status rt_build_naive(const rt_build_input *in, rt_bvh *out);
+rt_status rt_build_binned(const rt_build_input *in, const rt_build_desc *desc, rt_bvh *out);
+/* Dispatches on desc->builder. */
+rt_status rt_build(const rt_build_input *in, const rt_build_desc *desc, rt_bvh *out);
+void rt_bvh_free(rt_bvh *bvh);
+
+/* Rope linking: depth-first, left-to-right flattening with skip indices (see layout.h).
+ * nodes: 2 * count - 1 entries (0 for count == 0). leaf_order[k] = the build-input primitive of
+ * the k-th leaf in that order; a leaf's RtNode.leaf is (k << RT_LEAF_COUNT_BITS) | 1. */
+rt_status rt_rope_link(const rt_bvh *bvh, RtNode **nodes, uint32_t *num_nodes, uint32_t **leaf_order);
+
+/* The evaluator, for any roped tree. SAH constants: see bvh_eval.c. */
+#define RT_SAH_C_TRAV 1.0
+#define RT_SAH_C_ISECT 1.0
+typedef struct rt_bvh_stats {
+    uint32_t nodes, inner, leaves;
+    uint32_t depth;            /* root = depth 0; the deepest leaf's depth */
+    uint32_t leaf_hist[RT_LEAF_MAX_COUNT + 1]; /* leaves by primitive count */
+    double sah;                /* SAH cost relative to the root's surface area */
+} rt_bvh_stats;
+void rt_bvh_eval(const RtNode *nodes, uint32_t num_nodes, rt_bvh_stats *stats);
+
+/* Check a roped tree: every primitive exactly once, child bounds inside parent bounds, skip
+ * pointers equal to a recursive traversal's. Returns 0 if valid, else records the first problem
+ * with rt_fail and returns nonzero. num_prims: the size of the leaf range space. */
+int rt_bvh_validate(const RtNode *nodes, uint32_t num_nodes, uint32_t num_prims,
+                    const float *prim_bmin, const float *prim_bmax, const uint32_t *leaf_order);
+
+/* Morton codes (morton.c): 30 bits, 10 per axis, of points quantised in [lo, hi]. */
+#define RT_MORTON_BITS 30u
+uint32_t rt_morton3(float x, float y, float z, const float lo[3], const float hi[3]);
+
+#endif

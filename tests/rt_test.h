@@ -1,0 +1,38 @@
+/* rt_test.h - the few macros every C test uses. A check that fails prints where and why and the
+ * test exits 1 at the end; nothing here can pass without checking something. */
+#ifndef RT_TEST_H
+#define RT_TEST_H
+#include <stdio.h>
+#include <stdlib.h>
+
+static int rt_test_failures;
+static int rt_test_checks;
+
+#define CHECK(cond, ...)                                                                          \
+    do {                                                                                          \
+        ++rt_test_checks;                                                                         \
+        if (!(cond)) {                                                                            \
+            ++rt_test_failures;                                                                   \
+            fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);              \
+            fprintf(stderr, __VA_ARGS__);                                                         \
+            fputc('\n', stderr);                                                                  \
+        }                                                                                         \
+    } while (0)
+
+#define REQUIRE(cond, ...)                                                                        \
+    do {                                                                                          \
+        CHECK(cond, __VA_ARGS__);                                                                 \
+        if (!(cond))                                                                              \
+            exit(1);                                                                              \
+    } while (0)
+
+static inline int rt_test_finish(const char *name)
+{
+    if (rt_test_checks == 0) {
+        fprintf(stderr, "%s: no checks ran\n", name);
+        return 1;
+    }
+    printf("%s: %d checks, %d failed\n", name, rt_test_checks, rt_test_failures);
+    return rt_test_failures ? 1 : 0;
+}
+#endif
