@@ -84,11 +84,13 @@ layout(std430, binding = 3) readonly buffer RtHeaderBuf { RtSceneHeader b_header
 #define RT_HEADER(kg) b_header
 #else
 /* The C side of the same buffers: plain pointers, set once per frame, read-only in kernels. */
+struct RtRenderData; /* render_layout.h: materials, textures, images of the passes */
 typedef struct RtKernelData {
     const RtNode *nodes;
     const RtTri *tris;
     const RtInstance *instances;
     RtSceneHeader header;
+    const struct RtRenderData *render; /* NULL for ray queries */
 } RtKernelData;
 #define RT_NODE(kg, i) ((kg)->nodes[(i)])
 #define RT_TRI(kg, i) ((kg)->tris[(i)])

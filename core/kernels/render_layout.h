@@ -1,0 +1,171 @@
+/* render_layout.h - what the render passes read and write, declared once for C and GLSL (std430).
+ * The geometry and BVH buffers are in layout.h; the same rules hold here (no vec3 in buffers,
+ * 16-byte multiples, sizes asserted in C and checked against the GL program at start-up).
+ *
+ * The pipeline (paper Section 3.3, Figure 10), one kernel per pass, each a function of one pixel:
+ *   gbuffer   full resolution, ray cast from the camera          -> b_gbuf      (RtGBufferTexel)
+ *   indirect  lo resolution (width/scale x height/scale); pixel (lx, ly) continues the G-buffer
+ *             sample at (lx*scale, ly*scale); demodulated radiance -> b_lowres    (float[4])
+ *   up rows   width x lo_height: joint-bilateral along rows      -> b_rows      (float[4])
+ *   up cols   width x height: joint-bilateral along columns      -> b_upsampled (float[4])
+ *   compose   emission + remodulated indirect, linear radiance   -> b_color     (float[4])
+ * At scale 1 the upsampling passes are skipped and b_upsampled aliases b_lowres. */
+#ifndef RT_KERNELS_RENDER_LAYOUT_H
+#define RT_KERNELS_RENDER_LAYOUT_H
+#include "layout.h"
+
+/* A material, factors pre-multiplied (emissive includes KHR_materials_emissive_strength).
+ * Texture fields index b_textures, -1 for none. */
+RT_STRUCT_BEGIN(RtMaterial)
+    float base_color[4];
+    float emissive[3];
+    float metallic;
+    float roughness;
+    int base_color_tex;
+    int metal_rough_tex;
+    int emissive_tex;
+RT_STRUCT_END(RtMaterial)
+
+/* A texture in the atlas b_texels (one uint per RGBA8 texel, R in the low byte), row-major from
+ * the top row, starting at texel 'offset'. flags: RT_TEX_*. */
+RT_STRUCT_BEGIN(RtTexture)
+    uint offset;
+    uint width;
+    uint height;
+    uint flags;
+RT_STRUCT_END(RtTexture)
+#define RT_TEX_SRGB 1u
+#define RT_TEX_NEAREST 2u
+#define RT_TEX_WRAP_S_SHIFT 2u /* 2 bits each: RT_WRAP_* */
+#define RT_TEX_WRAP_T_SHIFT 4u
+#define RT_WRAP_REPEAT 0u
+#define RT_WRAP_CLAMP 1u
+#define RT_WRAP_MIRROR 2u
+
+/* Shading attributes of a unique mesh: its triangles' vertex indices start at index_offset in
+ * b_indices (3 per prim id, in prim id order), vertices at vertex_offset in b_normals (3 floats
+ * each) and b_uvs (2 floats each). Meshes without normals or uvs upload none (flags). */
+RT_STRUCT_BEGIN(RtMeshAttr)
+    uint index_offset;
+    uint vertex_offset;
+    uint flags;
+    uint pad0;
+RT_STRUCT_END(RtMeshAttr)
+#define RT_MESH_HAS_NORMALS 1u
+#define RT_MESH_HAS_UVS 2u
+
+/* Per-frame constants. The camera ray of pixel (x, y) has origin cam_pos and direction
+ * cam_fwd + cam_right * sx + cam_up * sy with (sx, sy) the pixel centre on the image plane at
+ * distance 1 (cam_right and cam_up already scaled by tan(fov/2) and the aspect), not normalised:
+ * so a hit's t is its view-space depth. */
+RT_STRUCT_BEGIN(RtFrame)
+    float cam_pos[3];
+    uint width;
+    float cam_fwd[3];
+    uint height;
+    float cam_right[3];
+    uint lo_width;
+    float cam_up[3];
+    uint lo_height;
+    float env[3];
+    uint seed;
+    uint spp;
+    uint bounces;
+    uint scale;           /* 1 or 2: indirect resolution divisor per axis */
+    uint flags;           /* RT_FRAME_* */
+    float sigma_spatial;  /* joint bilateral: s of f(x) = exp(-(2x/s)^2), full-res pixels */
+    float sigma_depth;    /* range term, relative depth */
+    float sigma_normal;   /* range term, normal exponent */
+    uint upsample;        /* RT_UPSAMPLE_* */
+    uint radius;          /* upsampling half-width in full-res pixels */
+    uint tile_x0;         /* dispatch tile origin (pixels of the pass's own grid) */
+    uint tile_y0;
+    uint pad0;
+RT_STRUCT_END(RtFrame)
+#define RT_UPSAMPLE_NEAREST 0u
+#define RT_UPSAMPLE_BILINEAR 1u
+#define RT_UPSAMPLE_JOINT_BILATERAL 2u
+
+/* One full-resolution G-buffer sample. A miss has inst = prim = RT_INVALID_ID, depth = +inf,
+ * emission = the environment. depth is the camera ray's t (view-space depth). */
+RT_STRUCT_BEGIN(RtGBufferTexel)
+    float pos[3];
+    float depth;
+    float ng[3];          /* geometric normal, world space, unit, facing the camera ray */
+    uint inst;
+    float ns[3];          /* shading normal, world space, unit, same hemisphere as ng */
+    uint prim;
+    float albedo[3];      /* base colour (texture x factor), linear */
+    float metallic;
+    float emission[3];    /* emitted radiance, linear */
+    float roughness;
+RT_STRUCT_END(RtGBufferTexel)
+
+#ifdef RT_GLSL
+layout(std430, binding = 4) readonly buffer RtMaterialsBuf { RtMaterial b_materials[]; };
+layout(std430, binding = 5) readonly buffer RtInstMaterialsBuf { uint b_inst_materials[]; };
+layout(std430, binding = 6) readonly buffer RtTexturesBuf { RtTexture b_textures[]; };
+layout(std430, binding = 7) readonly buffer RtTexelsBuf { uint b_texels[]; };
+layout(std430, binding = 8) readonly buffer RtMeshAttrsBuf { RtMeshAttr b_mesh_attrs[]; };
+layout(std430, binding = 9) readonly buffer RtIndicesBuf { uint b_indices[]; };
+layout(std430, binding = 10) readonly buffer RtNormalsBuf { float b_normals[]; };
+layout(std430, binding = 11) readonly buffer RtUvsBuf { float b_uvs[]; };
+layout(std430, binding = 12) buffer RtGBufBuf { RtGBufferTexel b_gbuf[]; };
+layout(std430, binding = 13) buffer RtLowresBuf { vec4 b_lowres[]; };
+layout(std430, binding = 14) buffer RtRowsBuf { vec4 b_rows[]; };
+layout(std430, binding = 15) buffer RtUpsampledBuf { vec4 b_upsampled[]; };
+#define RT_MATERIAL(kg, i) b_materials[(i)]
+#define RT_INST_MATERIAL(kg, i) b_inst_materials[(i)]
+#define RT_TEXTURE(kg, i) b_textures[(i)]
+#define RT_TEXEL(kg, i) b_texels[(i)]
+#define RT_MESH_ATTR(kg, i) b_mesh_attrs[(i)]
+#define RT_INDEX(kg, i) b_indices[(i)]
+#define RT_NORMAL_F(kg, i) b_normals[(i)]
+#define RT_UV_F(kg, i) b_uvs[(i)]
+#define RT_GBUF(kg, i) b_gbuf[(i)]
+#define RT_LOWRES(kg, i) b_lowres[(i)]
+#define RT_ROWS(kg, i) b_rows[(i)]
+#define RT_UPSAMPLED(kg, i) b_upsampled[(i)]
+#else
+typedef struct RtRenderData {
+    const RtMaterial *materials;
+    const uint *inst_materials;
+    const RtTexture *textures;
+    const uint *texels;
+    const RtMeshAttr *mesh_attrs;
+    const uint *indices;
+    const float *normals;
+    const float *uvs;
+    const RtGBufferTexel *gbuf; /* inputs of later passes; each pass's output is written by the backend */
+    const vec4 *lowres;
+    const vec4 *rows;
+    const vec4 *upsampled;
+} RtRenderData;
+#define RT_MATERIAL(kg, i) ((kg)->render->materials[(i)])
+#define RT_INST_MATERIAL(kg, i) ((kg)->render->inst_materials[(i)])
+#define RT_TEXTURE(kg, i) ((kg)->render->textures[(i)])
+#define RT_TEXEL(kg, i) ((kg)->render->texels[(i)])
+#define RT_MESH_ATTR(kg, i) ((kg)->render->mesh_attrs[(i)])
+#define RT_INDEX(kg, i) ((kg)->render->indices[(i)])
+#define RT_NORMAL_F(kg, i) ((kg)->render->normals[(i)])
+#define RT_UV_F(kg, i) ((kg)->render->uvs[(i)])
+#define RT_GBUF(kg, i) ((kg)->render->gbuf[(i)])
+#define RT_LOWRES(kg, i) ((kg)->render->lowres[(i)])
+#define RT_ROWS(kg, i) ((kg)->render->rows[(i)])
+#define RT_UPSAMPLED(kg, i) ((kg)->render->upsampled[(i)])
+
+RT_STATIC_ASSERT(sizeof(vec4) == 16, "vec4 is std430's vec4");
+RT_STATIC_ASSERT(sizeof(RtMaterial) == 48, "RtMaterial");
+RT_STATIC_ASSERT(offsetof(RtMaterial, roughness) == 32, "RtMaterial.roughness");
+RT_STATIC_ASSERT(sizeof(RtTexture) == 16, "RtTexture");
+RT_STATIC_ASSERT(sizeof(RtMeshAttr) == 16, "RtMeshAttr");
+RT_STATIC_ASSERT(sizeof(RtFrame) == 128, "RtFrame");
+RT_STATIC_ASSERT(offsetof(RtFrame, env) == 64, "RtFrame.env");
+RT_STATIC_ASSERT(offsetof(RtFrame, sigma_spatial) == 96, "RtFrame.sigma_spatial");
+RT_STATIC_ASSERT(sizeof(RtGBufferTexel) == 80, "RtGBufferTexel");
+RT_STATIC_ASSERT(offsetof(RtGBufferTexel, inst) == 28, "RtGBufferTexel.inst");
+RT_STATIC_ASSERT(offsetof(RtGBufferTexel, prim) == 44, "RtGBufferTexel.prim");
+RT_STATIC_ASSERT(offsetof(RtGBufferTexel, roughness) == 76, "RtGBufferTexel.roughness");
+#endif
+
+#endif
