@@ -1,0 +1,59 @@
+/* rt_cpu.h - the CPU reference renderer: the passes of render_layout.h on a pthreads tile pool.
+ *
+ * backend_cpu/ only schedules: every pixel is computed by the shared kernels in core/kernels/,
+ * which are pure functions of the pixel, so images are bit-identical for any thread count, tile
+ * size or tile order. Each pass writes its own output image; the next pass reads it through
+ * RtRenderData's input pointers (gbuf, lowres, rows, upsampled). */
+#ifndef RT_CPU_H
+#define RT_CPU_H
+#include <stdint.h>
+#include "core/rt_error.h"
+#include "core/kernels/render_layout.h"
+
+#define RT_CPU_DEFAULT_TILE 16u
+
+typedef struct rt_cpu_desc {
+    uint32_t threads;   /* worker threads; 0: the number of online CPUs */
+    uint32_t tile_size; /* tile side in pixels of each pass's own grid; 0: RT_CPU_DEFAULT_TILE */
+    int progress;       /* 1: a progress bar on stderr (only on a terminal, only after 1 s) */
+} rt_cpu_desc;
+
+void rt_cpu_desc_default(rt_cpu_desc *desc);
+
+typedef enum rt_pass {
+    RT_PASS_GBUFFER = 0,
+    RT_PASS_INDIRECT,
+    RT_PASS_ROWS,
+    RT_PASS_COLS,
+    RT_PASS_COMPOSE,
+    RT_PASS_COUNT
+} rt_pass;
+extern const char *const rt_pass_names[RT_PASS_COUNT]; /* "gbuffer", "indirect", "rows", ... */
+
+/* The images of one frame, owned by the caller after rt_cpu_render (rt_cpu_images_free). */
+typedef struct rt_cpu_images {
+    uint32_t width, height, lo_width, lo_height, scale;
+    RtGBufferTexel *gbuf; /* width x height */
+    vec4 *lowres;         /* lo_width x lo_height: demodulated indirect radiance */
+    vec4 *rows;           /* width x lo_height; NULL at scale 1 */
+    vec4 *upsampled;      /* width x height; the same memory as lowres at scale 1 */
+    vec4 *color;          /* width x height: linear radiance */
+    double pass_ms[RT_PASS_COUNT]; /* wall time of each pass; 0 for a skipped pass */
+    double total_ms;
+} rt_cpu_images;
+
+typedef struct rt_cpu_renderer rt_cpu_renderer;
+
+rt_status rt_cpu_create(const rt_cpu_desc *desc, rt_cpu_renderer **out);
+void rt_cpu_release(rt_cpu_renderer *r);
+uint32_t rt_cpu_threads(const rt_cpu_renderer *r);
+uint32_t rt_cpu_tile_size(const rt_cpu_renderer *r);
+
+/* Render one frame. kd: the geometry (rt_accel_kernel_data) with kd->render pointing at the
+ * scene's materials and textures (rt_render_data.h); its image pointers are not read, the
+ * renderer sets its own. frame: from rt_frame.h (width, height, lo_*, scale 1 or 2, ...). */
+rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
+                        rt_cpu_images *out);
+void rt_cpu_images_free(rt_cpu_images *img);
+
+#endif
