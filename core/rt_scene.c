@@ -1,0 +1,243 @@
+/* rt_scene.c - ownership, growth helpers, transforms and the default camera of rt_scene. */
+#include "rt_scene.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static char *dup_string(const char *s)
+{
+    if (!s)
+        return NULL;
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+rt_scene *rt_scene_new(const char *source)
+{
+    rt_scene *s = calloc(1, sizeof *s);
+    if (!s)
+        return NULL;
+    s->source = dup_string(source ? source : "");
+    if (!s->source) {
+        free(s);
+        return NULL;
+    }
+    s->env[0] = RT_DEFAULT_ENV_R;
+    s->env[1] = RT_DEFAULT_ENV_G;
+    s->env[2] = RT_DEFAULT_ENV_B;
+    return s;
+}
+
+void rt_scene_release(rt_scene *scene)
+{
+    if (!scene)
+        return;
+    for (uint32_t i = 0; i < scene->num_meshes; ++i) {
+        rt_mesh *m = &scene->meshes[i];
+        free(m->name);
+        free(m->positions);
+        free(m->normals);
+        free(m->texcoords);
+        free(m->indices);
+        free(m->tri_submesh);
+    }
+    free(scene->meshes);
+    free(scene->instances);
+    free(scene->instance_materials);
+    for (uint32_t i = 0; i < scene->num_materials; ++i)
+        free(scene->materials[i].name);
+    free(scene->materials);
+    for (uint32_t i = 0; i < scene->num_textures; ++i)
+        free(scene->textures[i].rgba8);
+    free(scene->textures);
+    for (uint32_t i = 0; i < scene->num_nodes; ++i)
+        free(scene->nodes[i].name);
+    free(scene->nodes);
+    for (uint32_t i = 0; i < scene->num_animations; ++i) {
+        rt_animation *a = &scene->animations[i];
+        for (uint32_t c = 0; c < a->num_channels; ++c) {
+            free(a->channels[c].times);
+            free(a->channels[c].values);
+        }
+        free(a->channels);
+        free(a->name);
+    }
+    free(scene->animations);
+    free(scene->source);
+    free(scene);
+}
+
+/* Arrays carry no capacity field: the capacity is max(4, the next power of two of the count),
+ * so growth is amortised O(1) and the public struct needs no extra state. */
+static void *grow(void *array, uint32_t *count, size_t elem)
+{
+    uint32_t n = *count;
+    if (n >= UINT32_MAX / 2)
+        return NULL;
+    if (n == 0 || (n >= 4 && (n & (n - 1)) == 0)) { /* full */
+        size_t cap = n ? (size_t)n * 2 : 4;
+        void *p = realloc(array, cap * elem);
+        if (!p)
+            return NULL;
+        array = p;
+    }
+    memset((char *)array + (size_t)n * elem, 0, elem);
+    *count = n + 1;
+    return array;
+}
+
+#define RT_GROW(scene, field, countfield)                                                         \
+    do {                                                                                          \
+        void *p_ = grow((scene)->field, &(scene)->countfield, sizeof *(scene)->field);             \
+        if (!p_)                                                                                  \
+            return NULL;                                                                          \
+        (scene)->field = p_;                                                                      \
+        return &(scene)->field[(scene)->countfield - 1];                                          \
+    } while (0)
+
+rt_mesh *rt_scene_add_mesh(rt_scene *scene) { RT_GROW(scene, meshes, num_meshes); }
+rt_instance *rt_scene_add_instance(rt_scene *scene) { RT_GROW(scene, instances, num_instances); }
+rt_material *rt_scene_add_material(rt_scene *scene) { RT_GROW(scene, materials, num_materials); }
+rt_texture *rt_scene_add_texture(rt_scene *scene) { RT_GROW(scene, textures, num_textures); }
+
+void rt_material_default(rt_material *m)
+{
+    memset(m, 0, sizeof *m);
+    m->base_color[0] = m->base_color[1] = m->base_color[2] = 0.8f;
+    m->base_color[3] = 1.0f;
+    m->metallic = 0.0f;
+    m->roughness = 1.0f;
+    m->base_color_tex = m->metal_rough_tex = m->emissive_tex = RT_NO_TEXTURE;
+}
+
+int rt_instance_set_transform(rt_instance *inst, const double m[12])
+{
+    /* 3x4 row-major: rows (m0 m1 m2 | m3), (m4 m5 m6 | m7), (m8 m9 m10 | m11). */
+    double c00 = m[5] * m[10] - m[6] * m[9];
+    double c01 = m[6] * m[8] - m[4] * m[10];
+    double c02 = m[4] * m[9] - m[5] * m[8];
+    double det = m[0] * c00 + m[1] * c01 + m[2] * c02;
+    /* Singular relative to the matrix's scale: |det| against the product of the row norms
+     * (Hadamard's bound), so a uniformly tiny but well-conditioned transform still passes. */
+    double r0 = sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    double r1 = sqrt(m[4] * m[4] + m[5] * m[5] + m[6] * m[6]);
+    double r2 = sqrt(m[8] * m[8] + m[9] * m[9] + m[10] * m[10]);
+    double bound = r0 * r1 * r2;
+    for (int i = 0; i < 12; ++i)
+        if (!isfinite(m[i]))
+            return 0;
+    if (!(bound > 0.0) || !(fabs(det) > 1e-12 * bound) || !isfinite(det))
+        return 0;
+    double id = 1.0 / det;
+    double inv[9];
+    inv[0] = c00 * id;
+    inv[1] = (m[2] * m[9] - m[1] * m[10]) * id;
+    inv[2] = (m[1] * m[6] - m[2] * m[5]) * id;
+    inv[3] = c01 * id;
+    inv[4] = (m[0] * m[10] - m[2] * m[8]) * id;
+    inv[5] = (m[2] * m[4] - m[0] * m[6]) * id;
+    inv[6] = c02 * id;
+    inv[7] = (m[1] * m[8] - m[0] * m[9]) * id;
+    inv[8] = (m[0] * m[5] - m[1] * m[4]) * id;
+    double *w = inst->world_to_object;
+    for (int r = 0; r < 3; ++r) {
+        w[4 * r + 0] = inv[3 * r + 0];
+        w[4 * r + 1] = inv[3 * r + 1];
+        w[4 * r + 2] = inv[3 * r + 2];
+        /* -inv * t */
+        w[4 * r + 3] = -(inv[3 * r + 0] * m[3] + inv[3 * r + 1] * m[7] + inv[3 * r + 2] * m[11]);
+    }
+    memcpy(inst->object_to_world, m, 12 * sizeof m[0]);
+    return 1;
+}
+
+static void xform_point(const double m[12], const float p[3], double out[3])
+{
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+/* Exact bounds: every vertex referenced by a triangle, transformed; non-finite vertices are left
+ * out as the BVH leaves out their triangles. Empty scene: lo = hi = 0. */
+void rt_scene_bounds(const rt_scene *scene, double lo[3], double hi[3])
+{
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = INFINITY;
+        hi[k] = -INFINITY;
+    }
+    for (uint32_t i = 0; i < scene->num_instances; ++i) {
+        const rt_instance *in = &scene->instances[i];
+        const rt_mesh *m = &scene->meshes[in->mesh];
+        for (uint64_t t = 0; t < 3ull * m->num_tris; ++t) {
+            uint32_t v = m->indices[t];
+            if (v >= m->num_vertices)
+                continue;
+            const float *p = &m->positions[3 * (size_t)v];
+            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+                continue;
+            double w[3];
+            xform_point(in->object_to_world, p, w);
+            for (int k = 0; k < 3; ++k) {
+                if (w[k] < lo[k])
+                    lo[k] = w[k];
+                if (w[k] > hi[k])
+                    hi[k] = w[k];
+            }
+        }
+    }
+    if (!(lo[0] <= hi[0]))
+        for (int k = 0; k < 3; ++k)
+            lo[k] = hi[k] = 0.0;
+}
+
+/* The default camera, used when the file has none:
+ *   yfov = 45 degrees, aspect 0 (the image's), up = +Y orthogonalised;
+ *   it looks at the centre c of rt_scene_bounds along -d, d = normalize(0, 0.2, 1) (from +Z,
+ *   slightly raised);
+ *   the bounding sphere (radius r = half the bounds' diagonal) fills the vertical fov with a
+ *   margin of 1.1: distance = 1.1 * r / sin(yfov / 2); position = c + distance * d;
+ *   znear = max(1e-4 * distance, 1e-6).
+ * An empty scene (r = 0) uses r = 1. */
+void rt_scene_default_camera(rt_scene *scene)
+{
+    double lo[3], hi[3];
+    rt_scene_bounds(scene, lo, hi);
+    double c[3], r = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        c[k] = 0.5 * (lo[k] + hi[k]);
+        r += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    }
+    r = 0.5 * sqrt(r);
+    if (!(r > 0.0))
+        r = 1.0;
+    rt_camera *cam = &scene->camera;
+    cam->yfov = 45.0 * 3.14159265358979323846 / 180.0;
+    cam->aspect = 0.0;
+    double dist = 1.1 * r / sin(0.5 * cam->yfov);
+    double d[3] = {0.0, 0.2, 1.0};
+    double dl = sqrt(d[1] * d[1] + d[2] * d[2]);
+    for (int k = 0; k < 3; ++k) {
+        d[k] /= dl;
+        cam->position[k] = c[k] + dist * d[k];
+        cam->forward[k] = -d[k];
+    }
+    /* up = +Y minus its component along forward */
+    double f = cam->forward[1];
+    double up[3] = {-f * cam->forward[0], 1.0 - f * cam->forward[1], -f * cam->forward[2]};
+    double ul = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+    for (int k = 0; k < 3; ++k)
+        cam->up[k] = up[k] / ul;
+    cam->znear = fmax(1e-4 * dist, 1e-6);
+    cam->from_file = 0;
+}
+
+uint64_t rt_scene_instanced_tris(const rt_scene *scene)
+{
+    uint64_t n = 0;
+    for (uint32_t i = 0; i < scene->num_instances; ++i)
+        n += scene->meshes[scene->instances[i].mesh].num_tris;
+    return n;
+}

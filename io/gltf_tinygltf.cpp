@@ -1,0 +1,1108 @@
+// gltf_tinygltf.cpp - glTF 2.0 -> rt_scene through Debian's shipped libtinygltf.so.
+//
+// The only C++ of the loader: tinygltf parses JSON/GLB and decodes images (stb_image inside the
+// library, expanded to RGBA); everything it does not check is checked here (asset version,
+// required extensions, accessor bounds, index ranges, the node tree) so bad files end in one
+// RT_ERR_INPUT line that starts with the file path, never in a crash. Written C-style on purpose:
+// the scene it fills is plain C memory (malloc'ed, freed by rt_scene_release).
+#include <tiny_gltf.h>
+
+#include "rt_gltf.h"
+
+#include <array>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <new>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+// Thrown after rt_fail has recorded the message; caught at the C boundary.
+struct load_failed {};
+
+typedef std::array<double, 16> mat4; // column-major, as glTF
+
+mat4 mat_identity()
+{
+    mat4 m{};
+    m[0] = m[5] = m[10] = m[15] = 1.0;
+    return m;
+}
+
+mat4 mat_mul(const mat4 &a, const mat4 &b)
+{
+    mat4 r;
+    for (int c = 0; c < 4; ++c)
+        for (int row = 0; row < 4; ++row) {
+            double s = 0.0;
+            for (int k = 0; k < 4; ++k)
+                s += a[k * 4 + row] * b[c * 4 + k];
+            r[c * 4 + row] = s;
+        }
+    return r;
+}
+
+// T * R * S with a unit quaternion (x y z w); a non-unit quaternion is normalised.
+mat4 mat_trs(const double t[3], const double q_in[4], const double s[3])
+{
+    double n = std::sqrt(q_in[0] * q_in[0] + q_in[1] * q_in[1] + q_in[2] * q_in[2] + q_in[3] * q_in[3]);
+    double x = 0, y = 0, z = 0, w = 1;
+    if (n > 0.0) {
+        x = q_in[0] / n;
+        y = q_in[1] / n;
+        z = q_in[2] / n;
+        w = q_in[3] / n;
+    }
+    mat4 m{};
+    m[0] = (1 - 2 * (y * y + z * z)) * s[0];
+    m[1] = (2 * (x * y + z * w)) * s[0];
+    m[2] = (2 * (x * z - y * w)) * s[0];
+    m[4] = (2 * (x * y - z * w)) * s[1];
+    m[5] = (1 - 2 * (x * x + z * z)) * s[1];
+    m[6] = (2 * (y * z + x * w)) * s[1];
+    m[8] = (2 * (x * z + y * w)) * s[2];
+    m[9] = (2 * (y * z - x * w)) * s[2];
+    m[10] = (1 - 2 * (x * x + y * y)) * s[2];
+    m[12] = t[0];
+    m[13] = t[1];
+    m[14] = t[2];
+    m[15] = 1.0;
+    return m;
+}
+
+// column-major 4x4 -> the scene's row-major 3x4
+void mat_to_3x4(const mat4 &m, double out[12])
+{
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c)
+            out[4 * r + c] = m[c * 4 + r];
+}
+
+// Inverse transpose of the upper 3x3 (column-major 3x3 out), for normals; 0 if singular.
+int normal_matrix(const mat4 &m, double n[9])
+{
+    double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
+    double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
+    double det = a * A + b * B + c * C;
+    if (!(std::fabs(det) > 0.0) || !std::isfinite(det))
+        return 0;
+    // inverse transpose = cofactor matrix / det; n[col*3+row]
+    double id = 1.0 / det;
+    double cof[3][3] = {{A, B, C},
+                        {-(b * i - c * h), a * i - c * g, -(a * h - b * g)},
+                        {b * f - c * e, -(a * f - c * d), a * e - b * d}};
+    for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col)
+            n[col * 3 + r] = cof[r][col] * id;
+    return 1;
+}
+
+char *dup_c(const std::string &s)
+{
+    char *p = static_cast<char *>(std::malloc(s.size() + 1));
+    if (!p)
+        throw std::bad_alloc();
+    std::memcpy(p, s.c_str(), s.size() + 1);
+    return p;
+}
+
+template <typename T> T *copy_c(const std::vector<T> &v)
+{
+    if (v.empty())
+        return nullptr;
+    T *p = static_cast<T *>(std::malloc(v.size() * sizeof(T)));
+    if (!p)
+        throw std::bad_alloc();
+    std::memcpy(p, v.data(), v.size() * sizeof(T));
+    return p;
+}
+
+// tinygltf's messages are multi-line; the contract is one line.
+std::string one_line(const std::string &s)
+{
+    std::string r;
+    for (char ch : s) {
+        if (ch == '\n' || ch == '\r') {
+            if (!r.empty() && r.back() != ' ')
+                r += "; ";
+        } else {
+            r += ch;
+        }
+    }
+    while (!r.empty() && (r.back() == ' ' || r.back() == ';'))
+        r.pop_back();
+    return r;
+}
+
+const char *mode_name(int mode)
+{
+    switch (mode) {
+    case TINYGLTF_MODE_POINTS: return "POINTS";
+    case TINYGLTF_MODE_LINE: return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
+    default: return "LINE_STRIP";
+    }
+}
+
+struct MeshData {
+    std::vector<float> pos, nrm, uv;
+    std::vector<uint32_t> idx, sub;
+    bool has_nrm = false, has_uv = false;
+};
+
+class Loader {
+  public:
+    Loader(const char *path, const tinygltf::Model &model, rt_scene *scene) : path_(path), m_(model), s_(scene) {}
+    void run();
+
+  private:
+    const char *path_;
+    const tinygltf::Model &m_;
+    rt_scene *s_;
+
+    std::vector<int> parent_;
+    std::vector<mat4> world_;
+    std::vector<char> world_done_;
+    uint32_t default_material_ = 0;
+    std::map<std::vector<int>, uint32_t> mesh_by_key_;   // (POSITION, indices, mode) per primitive
+    std::vector<int64_t> mat_offset_;                    // per glTF mesh, -1 until used
+    std::map<std::array<int, 3>, int32_t> tex_by_key_;   // (image, srgb, sampler)
+    bool camera_done_ = false;
+
+    // once-per-file warnings and counters reported at the end
+    bool warned_texcoord_ = false, warned_ttransform_ = false, warned_morph_ = false;
+    bool warned_skin_ = false, warned_image_ = false;
+    bool has_normal_occ_ = false, has_alpha_ = false;
+    std::map<std::string, size_t> skipped_modes_;
+    size_t nonfinite_vertices_ = 0, singular_instances_ = 0, empty_instances_ = 0;
+
+    [[noreturn]] void fail(const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+    const tinygltf::Accessor &accessor(int ai, const char *what);
+    void read_accessor(int ai, const char *what, int want_type, std::vector<double> &out);
+    void read_floats(int ai, const char *what, int want_type, std::vector<float> &out);
+
+    void check_file();
+    void build_tree();
+    const mat4 &world(int node);
+    void convert_nodes();
+    void convert_materials();
+    int32_t texture(int index, int texcoord, const tinygltf::ExtensionMap &ext, int srgb, const char *what, int mat);
+    uint32_t material_offset(int gm);
+    void append_primitive(int gm, int p, MeshData &d, std::map<std::array<int, 3>, uint32_t> *vcache,
+                          const std::vector<mat4> *joints);
+    int64_t store_mesh(MeshData &d, const std::string &name);
+    int64_t rigid_mesh(int gm);
+    int64_t skinned_mesh(int gm, int node);
+    void add_instance(int64_t mesh, int gm, int node, const mat4 &w);
+    void visit(int node);
+    void take_camera(int node);
+    void convert_animations();
+    void report_warnings();
+};
+
+void Loader::fail(const char *fmt, ...)
+{
+    char buf[768];
+    va_list ap;
+    va_start(ap, fmt);
+    std::vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    rt_fail(RT_ERR_INPUT, "%s: %s", path_, buf);
+    throw load_failed();
+}
+
+const tinygltf::Accessor &Loader::accessor(int ai, const char *what)
+{
+    if (ai < 0 || (size_t)ai >= m_.accessors.size())
+        fail("%s: accessor %d out of range (%zu accessors)", what, ai, m_.accessors.size());
+    return m_.accessors[ai];
+}
+
+// Bytes [offset, offset + stride * (count - 1) + elem) of a buffer view, checked.
+static bool view_range_ok(const tinygltf::Model &m, int bv, size_t offset, size_t stride, size_t count, size_t elem)
+{
+    if (bv < 0 || (size_t)bv >= m.bufferViews.size())
+        return false;
+    const tinygltf::BufferView &v = m.bufferViews[bv];
+    if (v.buffer < 0 || (size_t)v.buffer >= m.buffers.size())
+        return false;
+    size_t blen = m.buffers[v.buffer].data.size();
+    if (v.byteOffset > blen || v.byteLength > blen - v.byteOffset)
+        return false;
+    if (count == 0)
+        return true;
+    if (offset > v.byteLength)
+        return false;
+    size_t avail = v.byteLength - offset;
+    if (elem > avail)
+        return false;
+    return (count - 1) <= (avail - elem) / stride;
+}
+
+static double read_component(const unsigned char *p, int ctype, bool normalized)
+{
+    switch (ctype) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE: { double f; std::memcpy(&f, p, 8); return f; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        double v = (int8_t)p[0];
+        return normalized ? std::fmax(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t v; std::memcpy(&v, p, 2);
+        return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        int16_t v; std::memcpy(&v, p, 2);
+        return normalized ? std::fmax(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t v; std::memcpy(&v, p, 4);
+        return normalized ? v / 4294967295.0 : v;
+    }
+    default: { int32_t v; std::memcpy(&v, p, 4); return v; }
+    }
+}
+
+// Any accessor as doubles (count * components), normalisation and sparse substitution applied.
+// Doubles hold every glTF component type exactly, so one reader serves indices and floats.
+void Loader::read_accessor(int ai, const char *what, int want_type, std::vector<double> &out)
+{
+    const tinygltf::Accessor &a = accessor(ai, what);
+    if (want_type >= 0 && a.type != want_type)
+        fail("%s: accessor %d has type %d, expected %d", what, ai, a.type, want_type);
+    int nc = tinygltf::GetNumComponentsInType((uint32_t)a.type);
+    int cs = tinygltf::GetComponentSizeInBytes((uint32_t)a.componentType);
+    if (nc <= 0 || cs <= 0)
+        fail("%s: accessor %d has an invalid type or componentType", what, ai);
+    if (a.count > (size_t)1 << 31)
+        fail("%s: accessor %d count %zu too large", what, ai, a.count);
+    size_t elem = (size_t)nc * (size_t)cs;
+    out.assign(a.count * (size_t)nc, 0.0); // no bufferView: zeros, as glTF says
+    if (a.bufferView >= 0) {
+        size_t stride = elem;
+        if ((size_t)a.bufferView < m_.bufferViews.size() && m_.bufferViews[a.bufferView].byteStride)
+            stride = m_.bufferViews[a.bufferView].byteStride;
+        if (!view_range_ok(m_, a.bufferView, a.byteOffset, stride, a.count, elem))
+            fail("%s: accessor %d (bufferView %d, offset %zu, count %zu) lies outside its buffer", what, ai,
+                 a.bufferView, a.byteOffset, a.count);
+        const tinygltf::BufferView &v = m_.bufferViews[a.bufferView];
+        const unsigned char *base = m_.buffers[v.buffer].data.data() + v.byteOffset + a.byteOffset;
+        for (size_t i = 0; i < a.count; ++i)
+            for (int c = 0; c < nc; ++c)
+                out[i * nc + c] = read_component(base + i * stride + (size_t)c * cs, a.componentType, a.normalized);
+    }
+    if (a.sparse.isSparse) {
+        size_t n = a.sparse.count > 0 ? (size_t)a.sparse.count : 0;
+        int ics = tinygltf::GetComponentSizeInBytes((uint32_t)a.sparse.indices.componentType);
+        if (ics <= 0 || ics > 4 ||
+            !view_range_ok(m_, a.sparse.indices.bufferView, (size_t)a.sparse.indices.byteOffset, ics, n, ics) ||
+            !view_range_ok(m_, a.sparse.values.bufferView, (size_t)a.sparse.values.byteOffset, elem, n, elem))
+            fail("%s: sparse accessor %d lies outside its buffers", what, ai);
+        const tinygltf::BufferView &iv = m_.bufferViews[a.sparse.indices.bufferView];
+        const tinygltf::BufferView &vv = m_.bufferViews[a.sparse.values.bufferView];
+        const unsigned char *ib = m_.buffers[iv.buffer].data.data() + iv.byteOffset + a.sparse.indices.byteOffset;
+        const unsigned char *vb = m_.buffers[vv.buffer].data.data() + vv.byteOffset + a.sparse.values.byteOffset;
+        for (size_t k = 0; k < n; ++k) {
+            double t = read_component(ib + k * ics, a.sparse.indices.componentType, false);
+            if (!(t >= 0 && t < (double)a.count))
+                fail("%s: sparse accessor %d index %.0f out of range (count %zu)", what, ai, t, a.count);
+            size_t i = (size_t)t;
+            for (int c = 0; c < nc; ++c)
+                out[i * nc + c] = read_component(vb + k * elem + (size_t)c * cs, a.componentType, a.normalized);
+        }
+    }
+}
+
+void Loader::read_floats(int ai, const char *what, int want_type, std::vector<float> &out)
+{
+    std::vector<double> d;
+    read_accessor(ai, what, want_type, d);
+    out.resize(d.size());
+    for (size_t i = 0; i < d.size(); ++i)
+        out[i] = (float)d[i];
+}
+
+void Loader::check_file()
+{
+    const std::string &ver = m_.asset.version;
+    if (!(ver.size() >= 1 && ver[0] == '2' && (ver.size() == 1 || ver[1] == '.')))
+        fail("unsupported glTF version %s (only 2.x is supported)", ver.empty() ? "(none)" : ver.c_str());
+    static const char *const ok[] = {"KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing",
+                                     "KHR_texture_transform", "KHR_mesh_quantization"};
+    for (const std::string &e : m_.extensionsRequired) {
+        bool known = false;
+        for (const char *k : ok)
+            known |= e == k;
+        if (!known)
+            fail("requires unsupported extension %s", e.c_str());
+    }
+    std::string ignored;
+    for (const std::string &e : m_.extensionsUsed) {
+        bool known = false;
+        for (const char *k : ok)
+            known |= e == k;
+        if (!known)
+            ignored += (ignored.empty() ? "" : ", ") + e;
+    }
+    if (!ignored.empty())
+        rt_warn("%s: optional extensions ignored: %s", path_, ignored.c_str());
+}
+
+// Parent links; a node with two parents or a cycle is not a tree and is refused.
+void Loader::build_tree()
+{
+    size_t n = m_.nodes.size();
+    parent_.assign(n, -1);
+    for (size_t i = 0; i < n; ++i) {
+        const tinygltf::Node &nd = m_.nodes[i];
+        for (int c : nd.children) {
+            if (c < 0 || (size_t)c >= n)
+                fail("node %zu: child %d out of range (%zu nodes)", i, c, n);
+            if ((size_t)c == i)
+                fail("node cycle: node %zu is its own child", i);
+            if (parent_[c] >= 0)
+                fail("node %d has two parents (%d and %zu): the node hierarchy must be a tree", c, parent_[c], i);
+            parent_[c] = (int)i;
+        }
+        if (nd.mesh >= 0 && (size_t)nd.mesh >= m_.meshes.size())
+            fail("node %zu: mesh %d out of range (%zu meshes)", i, nd.mesh, m_.meshes.size());
+        if (nd.skin >= 0 && (size_t)nd.skin >= m_.skins.size())
+            fail("node %zu: skin %d out of range (%zu skins)", i, nd.skin, m_.skins.size());
+        if (nd.camera >= 0 && (size_t)nd.camera >= m_.cameras.size())
+            fail("node %zu: camera %d out of range (%zu cameras)", i, nd.camera, m_.cameras.size());
+    }
+    // With one parent each, a cycle is a parent chain that never reaches a root.
+    std::vector<char> state(n, 0); // 0 unknown, 1 on the current chain, 2 reaches a root
+    for (size_t i = 0; i < n; ++i) {
+        size_t j = i;
+        while (state[j] == 0) {
+            state[j] = 1;
+            if (parent_[j] < 0)
+                break;
+            j = (size_t)parent_[j];
+        }
+        if (state[j] == 1 && parent_[j] >= 0)
+            fail("node cycle through node %zu", j);
+        for (j = i; state[j] == 1; j = (size_t)parent_[j]) {
+            state[j] = 2;
+            if (parent_[j] < 0)
+                break;
+        }
+    }
+    world_.assign(n, mat4{});
+    world_done_.assign(n, 0);
+}
+
+const mat4 &Loader::world(int node)
+{
+    if (world_done_[node])
+        return world_[node];
+    const tinygltf::Node &nd = m_.nodes[node];
+    mat4 local;
+    if (nd.matrix.size() == 16) {
+        for (int k = 0; k < 16; ++k)
+            local[k] = nd.matrix[k];
+    } else {
+        double t[3] = {0, 0, 0}, r[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
+        if (nd.translation.size() == 3)
+            for (int k = 0; k < 3; ++k)
+                t[k] = nd.translation[k];
+        if (nd.rotation.size() == 4)
+            for (int k = 0; k < 4; ++k)
+                r[k] = nd.rotation[k];
+        if (nd.scale.size() == 3)
+            for (int k = 0; k < 3; ++k)
+                s[k] = nd.scale[k];
+        local = mat_trs(t, r, s);
+    }
+    // the tree is acyclic (build_tree), so this recursion ends; depth = hierarchy depth
+    world_[node] = parent_[node] >= 0 ? mat_mul(world(parent_[node]), local) : local;
+    world_done_[node] = 1;
+    return world_[node];
+}
+
+void Loader::convert_nodes()
+{
+    s_->nodes = static_cast<rt_node *>(std::calloc(m_.nodes.size() ? m_.nodes.size() : 1, sizeof(rt_node)));
+    if (!s_->nodes)
+        throw std::bad_alloc();
+    s_->num_nodes = (uint32_t)m_.nodes.size();
+    for (size_t i = 0; i < m_.nodes.size(); ++i) {
+        const tinygltf::Node &nd = m_.nodes[i];
+        rt_node &o = s_->nodes[i];
+        o.name = dup_c(nd.name);
+        o.parent = parent_[i];
+        o.mesh = nd.mesh;
+        o.skin = nd.skin;
+        o.camera = nd.camera;
+        o.rotation[3] = 1.0;
+        o.scale[0] = o.scale[1] = o.scale[2] = 1.0;
+        for (size_t k = 0; k < 3 && nd.translation.size() == 3; ++k)
+            o.translation[k] = nd.translation[k];
+        for (size_t k = 0; k < 4 && nd.rotation.size() == 4; ++k)
+            o.rotation[k] = nd.rotation[k];
+        for (size_t k = 0; k < 3 && nd.scale.size() == 3; ++k)
+            o.scale[k] = nd.scale[k];
+        o.has_matrix = nd.matrix.size() == 16;
+        for (int k = 0; k < 16; ++k)
+            o.matrix[k] = o.has_matrix ? nd.matrix[k] : (k % 5 == 0 ? 1.0 : 0.0);
+    }
+}
+
+int32_t Loader::texture(int index, int texcoord, const tinygltf::ExtensionMap &ext, int srgb, const char *what, int mat)
+{
+    if (index < 0)
+        return RT_NO_TEXTURE;
+    if ((size_t)index >= m_.textures.size())
+        fail("material %d: %s texture %d out of range (%zu textures)", mat, what, index, m_.textures.size());
+    if (ext.count("KHR_texture_transform") && !warned_ttransform_) {
+        rt_warn("%s: KHR_texture_transform ignored", path_);
+        warned_ttransform_ = true;
+    }
+    if (texcoord != 0) {
+        if (!warned_texcoord_)
+            rt_warn("%s: material %d: %s texture uses TEXCOORD_%d; only TEXCOORD_0 is supported, texture ignored",
+                    path_, mat, what, texcoord);
+        warned_texcoord_ = true;
+        return RT_NO_TEXTURE;
+    }
+    const tinygltf::Texture &t = m_.textures[index];
+    int src = t.source;
+    if (src < 0 || (size_t)src >= m_.images.size() || m_.images[src].image.empty() || m_.images[src].width <= 0 ||
+        m_.images[src].height <= 0 || (m_.images[src].bits != 8 && m_.images[src].bits != 16) ||
+        m_.images[src].component < 1 || m_.images[src].component > 4) {
+        if (!warned_image_)
+            rt_warn("%s: texture %d has no decoded image (missing, undecodable or unsupported); ignored", path_, index);
+        warned_image_ = true;
+        return RT_NO_TEXTURE;
+    }
+    int sampler = t.sampler >= 0 && (size_t)t.sampler < m_.samplers.size() ? t.sampler : -1;
+    std::array<int, 3> key = {src, srgb, sampler};
+    auto it = tex_by_key_.find(key);
+    if (it != tex_by_key_.end())
+        return it->second;
+
+    const tinygltf::Image &im = m_.images[src];
+    size_t npix = (size_t)im.width * (size_t)im.height;
+    size_t bpc = im.bits / 8;
+    if (im.image.size() < npix * im.component * bpc)
+        fail("image %d: decoded data shorter than %dx%dx%d", src, im.width, im.height, im.component);
+    uint8_t *rgba = static_cast<uint8_t *>(std::malloc(npix * 4));
+    if (!rgba)
+        throw std::bad_alloc();
+    const unsigned char *p = im.image.data();
+    for (size_t i = 0; i < npix; ++i) {
+        uint8_t c[4] = {0, 0, 0, 255};
+        for (int k = 0; k < im.component; ++k) {
+            const unsigned char *q = p + (i * im.component + k) * bpc;
+            if (bpc == 1) {
+                c[k] = q[0];
+            } else {
+                uint16_t v;
+                std::memcpy(&v, q, 2);
+                c[k] = (uint8_t)((v * 255u + 32767u) / 65535u);
+            }
+        }
+        if (im.component <= 2) { // grey (+ alpha)
+            uint8_t a = im.component == 2 ? c[1] : 255;
+            c[1] = c[2] = c[0];
+            c[3] = a;
+        }
+        std::memcpy(rgba + 4 * i, c, 4);
+    }
+    rt_texture *tx = rt_scene_add_texture(s_);
+    if (!tx) {
+        std::free(rgba);
+        throw std::bad_alloc();
+    }
+    tx->width = (uint32_t)im.width;
+    tx->height = (uint32_t)im.height;
+    tx->rgba8 = rgba;
+    tx->srgb = srgb;
+    tx->wrap_s = sampler >= 0 ? m_.samplers[sampler].wrapS : TINYGLTF_TEXTURE_WRAP_REPEAT;
+    tx->wrap_t = sampler >= 0 ? m_.samplers[sampler].wrapT : TINYGLTF_TEXTURE_WRAP_REPEAT;
+    tx->nearest = sampler >= 0 && m_.samplers[sampler].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+    int32_t id = (int32_t)(s_->num_textures - 1);
+    tex_by_key_[key] = id;
+    return id;
+}
+
+void Loader::convert_materials()
+{
+    for (size_t i = 0; i < m_.materials.size(); ++i) {
+        const tinygltf::Material &gm = m_.materials[i];
+        const tinygltf::PbrMetallicRoughness &pbr = gm.pbrMetallicRoughness;
+        rt_material mat;
+        rt_material_default(&mat);
+        for (int k = 0; k < 4; ++k)
+            mat.base_color[k] = pbr.baseColorFactor.size() == 4 ? (float)pbr.baseColorFactor[k] : 1.0f;
+        mat.metallic = (float)pbr.metallicFactor;
+        mat.roughness = (float)pbr.roughnessFactor;
+        double strength = 1.0;
+        auto es = gm.extensions.find("KHR_materials_emissive_strength");
+        if (es != gm.extensions.end() && es->second.Has("emissiveStrength") &&
+            es->second.Get("emissiveStrength").IsNumber())
+            strength = es->second.Get("emissiveStrength").GetNumberAsDouble();
+        for (int k = 0; k < 3; ++k)
+            mat.emissive[k] = gm.emissiveFactor.size() == 3 ? (float)(gm.emissiveFactor[k] * strength) : 0.0f;
+        int mi = (int)i;
+        mat.base_color_tex = texture(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                     pbr.baseColorTexture.extensions, 1, "baseColor", mi);
+        mat.metal_rough_tex = texture(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                      pbr.metallicRoughnessTexture.extensions, 0, "metallicRoughness", mi);
+        mat.emissive_tex = texture(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions,
+                                   1, "emissive", mi);
+        if (gm.normalTexture.index >= 0 || gm.occlusionTexture.index >= 0)
+            has_normal_occ_ = true;
+        if (gm.doubleSided)
+            mat.flags |= RT_MAT_DOUBLE_SIDED;
+        if (!gm.alphaMode.empty() && gm.alphaMode != "OPAQUE") {
+            mat.flags |= RT_MAT_ALPHA_IGNORED;
+            has_alpha_ = true;
+        }
+        rt_material *o = rt_scene_add_material(s_);
+        if (!o)
+            throw std::bad_alloc();
+        *o = mat;
+        o->name = dup_c(gm.name);
+    }
+    rt_material *d = rt_scene_add_material(s_);
+    if (!d)
+        throw std::bad_alloc();
+    rt_material_default(d);
+    d->name = dup_c("default");
+    default_material_ = s_->num_materials - 1;
+}
+
+// All instances of one glTF mesh share its (instance, submesh) material list.
+uint32_t Loader::material_offset(int gm)
+{
+    if (mat_offset_[gm] >= 0)
+        return (uint32_t)mat_offset_[gm];
+    const tinygltf::Mesh &mesh = m_.meshes[gm];
+    uint32_t off = s_->num_instance_materials;
+    size_t n = off + mesh.primitives.size();
+    uint32_t *p = static_cast<uint32_t *>(std::realloc(s_->instance_materials, (n ? n : 1) * sizeof(uint32_t)));
+    if (!p)
+        throw std::bad_alloc();
+    s_->instance_materials = p;
+    for (size_t k = 0; k < mesh.primitives.size(); ++k) {
+        int mi = mesh.primitives[k].material;
+        if (mi >= 0 && (size_t)mi >= m_.materials.size())
+            fail("mesh %d primitive %zu: material %d out of range (%zu materials)", gm, k, mi, m_.materials.size());
+        p[off + k] = mi >= 0 ? (uint32_t)mi : default_material_;
+    }
+    s_->num_instance_materials = (uint32_t)n;
+    mat_offset_[gm] = off;
+    return off;
+}
+
+// Appends primitive p of glTF mesh gm: its vertices (shared with earlier primitives of the same
+// attribute accessors through vcache), its triangles and their submesh number. With joints
+// (a posed skin) each vertex is moved by its blended joint matrix.
+void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<int, 3>, uint32_t> *vcache,
+                              const std::vector<mat4> *joints)
+{
+    const tinygltf::Primitive &pr = m_.meshes[gm].primitives[p];
+    int mode = pr.mode < 0 ? TINYGLTF_MODE_TRIANGLES : pr.mode;
+    if (mode < TINYGLTF_MODE_TRIANGLES) {
+        ++skipped_modes_[mode_name(mode)];
+        return;
+    }
+    if (mode > TINYGLTF_MODE_TRIANGLE_FAN)
+        fail("mesh %d primitive %d: unknown mode %d", gm, p, mode);
+    auto attr = [&](const char *name) {
+        auto it = pr.attributes.find(name);
+        return it == pr.attributes.end() ? -1 : it->second;
+    };
+    int pa = attr("POSITION"), na = attr("NORMAL"), ta = attr("TEXCOORD_0");
+    if (pa < 0)
+        fail("mesh %d primitive %d has no POSITION attribute", gm, p);
+    if (!pr.targets.empty() && !warned_morph_) {
+        rt_warn("%s: morph targets ignored (the base shape is used)", path_);
+        warned_morph_ = true;
+    }
+    char what[96];
+    std::snprintf(what, sizeof what, "mesh %d primitive %d POSITION", gm, p);
+    size_t nv = accessor(pa, what).count;
+
+    uint32_t base;
+    std::array<int, 3> vkey = {pa, na, ta};
+    auto vit = vcache ? vcache->find(vkey) : std::map<std::array<int, 3>, uint32_t>::iterator();
+    if (vcache && vit != vcache->end()) {
+        base = vit->second;
+    } else {
+        base = (uint32_t)(d.pos.size() / 3);
+        if (d.pos.size() / 3 + nv > 0xFFFFFFF0u)
+            fail("mesh %d: too many vertices", gm);
+        std::vector<float> pos, nrm, uv;
+        read_floats(pa, what, TINYGLTF_TYPE_VEC3, pos);
+        if (na >= 0) {
+            std::snprintf(what, sizeof what, "mesh %d primitive %d NORMAL", gm, p);
+            read_floats(na, what, TINYGLTF_TYPE_VEC3, nrm);
+            if (nrm.size() != pos.size())
+                fail("mesh %d primitive %d: NORMAL count differs from POSITION count", gm, p);
+        }
+        if (ta >= 0) {
+            std::snprintf(what, sizeof what, "mesh %d primitive %d TEXCOORD_0", gm, p);
+            read_floats(ta, what, TINYGLTF_TYPE_VEC2, uv);
+            if (uv.size() / 2 != nv)
+                fail("mesh %d primitive %d: TEXCOORD_0 count differs from POSITION count", gm, p);
+        }
+        if (joints) {
+            // vertex = sum_j w_j * J_j * v over every JOINTS_n/WEIGHTS_n set
+            std::vector<double> blend(nv * 12, 0.0); // column-major 3x4 per vertex
+            for (int set = 0;; ++set) {
+                std::string js = "JOINTS_" + std::to_string(set), ws = "WEIGHTS_" + std::to_string(set);
+                int ja = attr(js.c_str()), wa = attr(ws.c_str());
+                if (ja < 0 || wa < 0)
+                    break;
+                std::vector<double> jv, wv;
+                std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, js.c_str());
+                read_accessor(ja, what, TINYGLTF_TYPE_VEC4, jv);
+                std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, ws.c_str());
+                read_accessor(wa, what, TINYGLTF_TYPE_VEC4, wv);
+                if (jv.size() != nv * 4 || wv.size() != nv * 4)
+                    fail("mesh %d primitive %d: %s/%s count differs from POSITION count", gm, p, js.c_str(), ws.c_str());
+                for (size_t v = 0; v < nv; ++v)
+                    for (int k = 0; k < 4; ++k) {
+                        double w = wv[v * 4 + k];
+                        if (w == 0.0)
+                            continue;
+                        double j = jv[v * 4 + k];
+                        if (!(j >= 0 && j < (double)joints->size()))
+                            fail("mesh %d primitive %d: joint %.0f out of range (%zu joints)", gm, p, j, joints->size());
+                        const mat4 &J = (*joints)[(size_t)j];
+                        for (int e = 0; e < 12; ++e)
+                            blend[v * 12 + e] += w * J[e + e / 3]; // skip row 3 of each column
+                    }
+            }
+            for (size_t v = 0; v < nv; ++v) {
+                mat4 M{};
+                for (int c = 0; c < 4; ++c)
+                    for (int r = 0; r < 3; ++r)
+                        M[c * 4 + r] = blend[v * 12 + c * 3 + r];
+                M[15] = 1.0;
+                double q[3] = {pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]};
+                for (int r = 0; r < 3; ++r)
+                    pos[3 * v + r] = (float)(M[r] * q[0] + M[4 + r] * q[1] + M[8 + r] * q[2] + M[12 + r]);
+                double N[9];
+                if (!nrm.empty()) {
+                    double n[3] = {nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]}, o[3];
+                    if (normal_matrix(M, N)) {
+                        for (int r = 0; r < 3; ++r)
+                            o[r] = N[r] * n[0] + N[3 + r] * n[1] + N[6 + r] * n[2];
+                        double l = std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+                        for (int r = 0; r < 3; ++r)
+                            nrm[3 * v + r] = l > 0 ? (float)(o[r] / l) : 0.0f;
+                    } else {
+                        nrm[3 * v] = nrm[3 * v + 1] = nrm[3 * v + 2] = 0.0f;
+                    }
+                }
+            }
+        }
+        for (size_t v = 0; v < nv; ++v)
+            if (!std::isfinite(pos[3 * v]) || !std::isfinite(pos[3 * v + 1]) || !std::isfinite(pos[3 * v + 2]))
+                ++nonfinite_vertices_;
+        // normals / texcoords for earlier vertices that had none are zero: "not given"
+        if (!nrm.empty() && !d.has_nrm) {
+            d.nrm.assign(d.pos.size(), 0.0f);
+            d.has_nrm = true;
+        }
+        if (!uv.empty() && !d.has_uv) {
+            d.uv.assign(d.pos.size() / 3 * 2, 0.0f);
+            d.has_uv = true;
+        }
+        d.pos.insert(d.pos.end(), pos.begin(), pos.end());
+        if (d.has_nrm) {
+            if (nrm.empty())
+                d.nrm.resize(d.pos.size(), 0.0f);
+            else
+                d.nrm.insert(d.nrm.end(), nrm.begin(), nrm.end());
+        }
+        if (d.has_uv) {
+            if (uv.empty())
+                d.uv.resize(d.pos.size() / 3 * 2, 0.0f);
+            else
+                d.uv.insert(d.uv.end(), uv.begin(), uv.end());
+        }
+        if (vcache)
+            (*vcache)[vkey] = base;
+    }
+
+    std::vector<uint32_t> ix;
+    if (pr.indices >= 0) {
+        std::snprintf(what, sizeof what, "mesh %d primitive %d indices", gm, p);
+        const tinygltf::Accessor &ia = accessor(pr.indices, what);
+        if (ia.type != TINYGLTF_TYPE_SCALAR ||
+            (ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+             ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+             ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+            fail("%s: accessor %d must be SCALAR u8/u16/u32", what, pr.indices);
+        std::vector<double> dv;
+        read_accessor(pr.indices, what, TINYGLTF_TYPE_SCALAR, dv);
+        ix.resize(dv.size());
+        for (size_t k = 0; k < dv.size(); ++k) {
+            if (!(dv[k] < (double)nv))
+                fail("mesh %d (%s) primitive %d: index %.0f at %zu of accessor %d out of range (%zu vertices)", gm,
+                     m_.meshes[gm].name.c_str(), p, dv[k], k, pr.indices, nv);
+            ix[k] = (uint32_t)dv[k];
+        }
+    } else {
+        ix.resize(nv);
+        for (size_t k = 0; k < nv; ++k)
+            ix[k] = (uint32_t)k;
+    }
+    auto tri = [&](uint32_t a, uint32_t b, uint32_t c) {
+        d.idx.push_back(base + a);
+        d.idx.push_back(base + b);
+        d.idx.push_back(base + c);
+        d.sub.push_back((uint32_t)p);
+    };
+    size_t n = ix.size();
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t k = 0; k + 2 < n; k += 3)
+            tri(ix[k], ix[k + 1], ix[k + 2]);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) { // glTF: {v_i, v_{i+(1+i%2)}, v_{i+(2-i%2)}}
+        for (size_t k = 0; k + 2 < n; ++k)
+            tri(ix[k], ix[k + 1 + k % 2], ix[k + 2 - k % 2]);
+    } else { // fan: {v_{i+1}, v_{i+2}, v_0}
+        for (size_t k = 0; k + 2 < n; ++k)
+            tri(ix[k + 1], ix[k + 2], ix[0]);
+    }
+}
+
+// Moves the data into a new rt_mesh; an empty result is not stored (-1).
+int64_t Loader::store_mesh(MeshData &d, const std::string &name)
+{
+    if (d.sub.empty())
+        return -1;
+    rt_mesh *o = rt_scene_add_mesh(s_);
+    if (!o)
+        throw std::bad_alloc();
+    o->name = dup_c(name);
+    o->num_vertices = (uint32_t)(d.pos.size() / 3);
+    o->num_tris = (uint32_t)d.sub.size();
+    o->positions = copy_c(d.pos);
+    o->normals = d.has_nrm ? copy_c(d.nrm) : nullptr;
+    o->texcoords = d.has_uv ? copy_c(d.uv) : nullptr;
+    o->indices = copy_c(d.idx);
+    o->tri_submesh = copy_c(d.sub);
+    return (int64_t)s_->num_meshes - 1;
+}
+
+int64_t Loader::rigid_mesh(int gm)
+{
+    const tinygltf::Mesh &mesh = m_.meshes[gm];
+    std::vector<int> key;
+    for (const tinygltf::Primitive &pr : mesh.primitives) {
+        auto it = pr.attributes.find("POSITION");
+        key.push_back(it == pr.attributes.end() ? -1 : it->second);
+        key.push_back(pr.indices);
+        key.push_back(pr.mode < 0 ? TINYGLTF_MODE_TRIANGLES : pr.mode);
+    }
+    auto it = mesh_by_key_.find(key);
+    if (it != mesh_by_key_.end())
+        return it->second == UINT32_MAX ? -1 : (int64_t)it->second;
+    MeshData d;
+    std::map<std::array<int, 3>, uint32_t> vcache;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p)
+        append_primitive(gm, (int)p, d, &vcache, nullptr);
+    int64_t id = store_mesh(d, mesh.name.empty() ? "mesh " + std::to_string(gm) : mesh.name);
+    if (id >= 0)
+        s_->meshes[id].num_submeshes = (uint32_t)mesh.primitives.size();
+    mesh_by_key_[key] = id < 0 ? UINT32_MAX : (uint32_t)id;
+    return id;
+}
+
+// The skin's rest pose: J_j = world(joint_j) * inverseBindMatrix_j, the node's own transform ignored.
+int64_t Loader::skinned_mesh(int gm, int node)
+{
+    const tinygltf::Skin &sk = m_.skins[m_.nodes[node].skin];
+    std::vector<double> ibm;
+    if (sk.inverseBindMatrices >= 0) {
+        read_accessor(sk.inverseBindMatrices, "skin inverseBindMatrices", TINYGLTF_TYPE_MAT4, ibm);
+        if (ibm.size() < sk.joints.size() * 16)
+            fail("skin %d: fewer inverseBindMatrices than joints", m_.nodes[node].skin);
+    }
+    std::vector<mat4> joints(sk.joints.size());
+    for (size_t j = 0; j < sk.joints.size(); ++j) {
+        int jn = sk.joints[j];
+        if (jn < 0 || (size_t)jn >= m_.nodes.size())
+            fail("skin %d: joint node %d out of range", m_.nodes[node].skin, jn);
+        mat4 b = mat_identity();
+        if (!ibm.empty())
+            for (int k = 0; k < 16; ++k)
+                b[k] = ibm[j * 16 + k];
+        joints[j] = mat_mul(world(jn), b);
+    }
+    const tinygltf::Mesh &mesh = m_.meshes[gm];
+    MeshData d;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p)
+        append_primitive(gm, (int)p, d, nullptr, &joints);
+    std::string name = (mesh.name.empty() ? "mesh " + std::to_string(gm) : mesh.name) + " (skin " +
+                       std::to_string(m_.nodes[node].skin) + ", node " + std::to_string(node) + ")";
+    int64_t id = store_mesh(d, name);
+    if (id >= 0)
+        s_->meshes[id].num_submeshes = (uint32_t)mesh.primitives.size();
+    return id;
+}
+
+void Loader::add_instance(int64_t mesh, int gm, int node, const mat4 &w)
+{
+    if (mesh < 0) {
+        ++empty_instances_;
+        return;
+    }
+    double m34[12];
+    mat_to_3x4(w, m34);
+    rt_instance tmp;
+    std::memset(&tmp, 0, sizeof tmp);
+    if (!rt_instance_set_transform(&tmp, m34)) {
+        ++singular_instances_;
+        return;
+    }
+    tmp.mesh = (uint32_t)mesh;
+    tmp.material_offset = material_offset(gm);
+    tmp.node = node;
+    rt_instance *o = rt_scene_add_instance(s_);
+    if (!o)
+        throw std::bad_alloc();
+    *o = tmp;
+}
+
+void Loader::take_camera(int node)
+{
+    camera_done_ = true;
+    const tinygltf::Camera &c = m_.cameras[m_.nodes[node].camera];
+    if (c.type != "perspective") {
+        rt_warn("%s: first camera (node %d) is %s; only perspective cameras are supported, default camera used",
+                path_, node, c.type.c_str());
+        return;
+    }
+    const mat4 &w = world(node);
+    double f[3] = {-w[8], -w[9], -w[10]}, u[3] = {w[4], w[5], w[6]};
+    double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (!(fl > 0) || !std::isfinite(fl) || !(c.perspective.yfov > 0)) {
+        rt_warn("%s: camera node %d has a degenerate transform or yfov; default camera used", path_, node);
+        return;
+    }
+    for (int k = 0; k < 3; ++k)
+        f[k] /= fl;
+    double d = u[0] * f[0] + u[1] * f[1] + u[2] * f[2];
+    for (int k = 0; k < 3; ++k)
+        u[k] -= d * f[k];
+    double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    if (!(ul > 0)) {
+        rt_warn("%s: camera node %d has a degenerate up vector; default camera used", path_, node);
+        return;
+    }
+    rt_camera &cam = s_->camera;
+    for (int k = 0; k < 3; ++k) {
+        cam.position[k] = w[12 + k];
+        cam.forward[k] = f[k];
+        cam.up[k] = u[k] / ul;
+    }
+    cam.yfov = c.perspective.yfov;
+    cam.aspect = c.perspective.aspectRatio > 0 ? c.perspective.aspectRatio : 0.0;
+    cam.znear = c.perspective.znear > 0 ? c.perspective.znear : 1e-3;
+    cam.from_file = 1;
+}
+
+// Depth-first, children in order, with an explicit stack (deep hierarchies cannot overflow it).
+void Loader::visit(int root)
+{
+    std::vector<int> stack(1, root);
+    while (!stack.empty()) {
+        int n = stack.back();
+        stack.pop_back();
+        const tinygltf::Node &nd = m_.nodes[n];
+        if (nd.camera >= 0 && !camera_done_)
+            take_camera(n);
+        if (nd.mesh >= 0) {
+            auto gi = nd.extensions.find("EXT_mesh_gpu_instancing");
+            bool skinned = false;
+            if (nd.skin >= 0) {
+                for (const tinygltf::Primitive &pr : m_.meshes[nd.mesh].primitives)
+                    skinned |= pr.attributes.count("JOINTS_0") && pr.attributes.count("WEIGHTS_0");
+                if (!skinned && !warned_skin_) {
+                    rt_warn("%s: node %d has a skin but its mesh has no JOINTS_0/WEIGHTS_0; placed rigidly", path_, n);
+                    warned_skin_ = true;
+                }
+            }
+            if (gi != nd.extensions.end() && gi->second.Has("attributes")) {
+                const tinygltf::Value &at = gi->second.Get("attributes");
+                std::vector<double> t, r, s;
+                size_t count = 0;
+                auto get = [&](const char *name, int type, std::vector<double> &out) {
+                    if (!at.Has(name) || !at.Get(name).IsNumber())
+                        return;
+                    char what[96];
+                    std::snprintf(what, sizeof what, "node %d EXT_mesh_gpu_instancing %s", n, name);
+                    read_accessor(at.Get(name).GetNumberAsInt(), what, type, out);
+                    size_t c = out.size() / (type == TINYGLTF_TYPE_VEC4 ? 4 : 3);
+                    if (count && c != count)
+                        fail("node %d: EXT_mesh_gpu_instancing attribute counts differ", n);
+                    count = c;
+                };
+                get("TRANSLATION", TINYGLTF_TYPE_VEC3, t);
+                get("ROTATION", TINYGLTF_TYPE_VEC4, r);
+                get("SCALE", TINYGLTF_TYPE_VEC3, s);
+                int64_t mesh = rigid_mesh(nd.mesh);
+                const mat4 w = world(n);
+                for (size_t i = 0; i < count; ++i) {
+                    double tt[3] = {0, 0, 0}, rr[4] = {0, 0, 0, 1}, ss[3] = {1, 1, 1};
+                    for (int k = 0; k < 3 && !t.empty(); ++k)
+                        tt[k] = t[3 * i + k];
+                    for (int k = 0; k < 4 && !r.empty(); ++k)
+                        rr[k] = r[4 * i + k];
+                    for (int k = 0; k < 3 && !s.empty(); ++k)
+                        ss[k] = s[3 * i + k];
+                    add_instance(mesh, nd.mesh, n, mat_mul(w, mat_trs(tt, rr, ss)));
+                }
+            } else if (skinned) {
+                add_instance(skinned_mesh(nd.mesh, n), nd.mesh, n, mat_identity());
+            } else {
+                add_instance(rigid_mesh(nd.mesh), nd.mesh, n, world(n));
+            }
+        }
+        for (size_t k = nd.children.size(); k-- > 0;)
+            stack.push_back(nd.children[k]);
+    }
+}
+
+void Loader::convert_animations()
+{
+    if (m_.animations.empty())
+        return;
+    s_->animations = static_cast<rt_animation *>(std::calloc(m_.animations.size(), sizeof(rt_animation)));
+    if (!s_->animations)
+        throw std::bad_alloc();
+    for (size_t a = 0; a < m_.animations.size(); ++a) {
+        const tinygltf::Animation &an = m_.animations[a];
+        rt_animation &o = s_->animations[a];
+        s_->num_animations = (uint32_t)a + 1;
+        o.name = dup_c(an.name);
+        o.channels = static_cast<rt_anim_channel *>(std::calloc(an.channels.size() + 1, sizeof(rt_anim_channel)));
+        if (!o.channels)
+            throw std::bad_alloc();
+        for (size_t c = 0; c < an.channels.size(); ++c) {
+            const tinygltf::AnimationChannel &ch = an.channels[c];
+            int path = ch.target_path == "translation" ? 0
+                       : ch.target_path == "rotation"  ? 1
+                       : ch.target_path == "scale"     ? 2
+                       : ch.target_path == "weights"   ? 3
+                                                       : -1;
+            if (ch.target_node < 0 || path < 0)
+                continue; // not a node TRS/weights channel (e.g. KHR_animation_pointer)
+            if ((size_t)ch.target_node >= m_.nodes.size())
+                fail("animation %zu channel %zu: node %d out of range", a, c, ch.target_node);
+            if (ch.sampler < 0 || (size_t)ch.sampler >= an.samplers.size())
+                fail("animation %zu channel %zu: sampler %d out of range", a, c, ch.sampler);
+            const tinygltf::AnimationSampler &sm = an.samplers[ch.sampler];
+            char what[96];
+            std::snprintf(what, sizeof what, "animation %zu sampler %d input", a, ch.sampler);
+            std::vector<float> times, values;
+            read_floats(sm.input, what, TINYGLTF_TYPE_SCALAR, times);
+            std::snprintf(what, sizeof what, "animation %zu sampler %d output", a, ch.sampler);
+            read_floats(sm.output, what, -1, values);
+            if (times.empty() || values.size() % times.size() != 0)
+                fail("animation %zu sampler %d: %zu output values do not divide into %zu keys", a, ch.sampler,
+                     values.size(), times.size());
+            rt_anim_channel &oc = o.channels[o.num_channels++];
+            oc.node = ch.target_node;
+            oc.path = path;
+            oc.interpolation = sm.interpolation == "STEP" ? 1 : sm.interpolation == "CUBICSPLINE" ? 2 : 0;
+            oc.num_keys = (uint32_t)times.size();
+            oc.components = (uint32_t)(values.size() / times.size());
+            oc.times = copy_c(times);
+            oc.values = copy_c(values);
+        }
+    }
+}
+
+void Loader::report_warnings()
+{
+    for (const auto &kv : skipped_modes_)
+        rt_warn("%s: %zu %s primitive(s) skipped (only triangles are traced)", path_, kv.second, kv.first.c_str());
+    if (has_normal_occ_)
+        rt_warn("%s: normal and occlusion textures ignored", path_);
+    if (has_alpha_)
+        rt_warn("%s: alpha MASK/BLEND treated as opaque", path_);
+    if (nonfinite_vertices_)
+        rt_warn("%s: %zu vertices with non-finite positions (their triangles are left out of the BVH)", path_,
+                nonfinite_vertices_);
+    if (singular_instances_)
+        rt_warn("%s: %zu instance(s) with a singular transform skipped", path_, singular_instances_);
+}
+
+void Loader::run()
+{
+    check_file();
+    build_tree();
+    convert_nodes();
+    convert_materials();
+    mat_offset_.assign(m_.meshes.size(), -1);
+
+    std::vector<int> roots;
+    if (m_.defaultScene >= 0 && (size_t)m_.defaultScene >= m_.scenes.size())
+        fail("scene %d out of range (%zu scenes)", m_.defaultScene, m_.scenes.size());
+    if (!m_.scenes.empty()) {
+        roots = m_.scenes[m_.defaultScene >= 0 ? m_.defaultScene : 0].nodes;
+        for (int r : roots)
+            if (r < 0 || (size_t)r >= m_.nodes.size())
+                fail("scene node %d out of range (%zu nodes)", r, m_.nodes.size());
+    } else {
+        rt_warn("%s: no scenes; using all root nodes", path_);
+        for (size_t i = 0; i < m_.nodes.size(); ++i)
+            if (parent_[i] < 0)
+                roots.push_back((int)i);
+    }
+    for (int r : roots)
+        visit(r);
+    convert_animations();
+    report_warnings();
+    if (!s_->camera.from_file)
+        rt_scene_default_camera(s_);
+}
+
+bool ends_with_glb(const char *path)
+{
+    size_t n = std::strlen(path);
+    return n >= 4 && (path[n - 4] == '.') && (path[n - 3] | 32) == 'g' && (path[n - 2] | 32) == 'l' &&
+           (path[n - 1] | 32) == 'b';
+}
+
+} // namespace
+
+extern "C" rt_status rt_gltf_load(const char *path, rt_scene *scene)
+{
+    try {
+        tinygltf::Model model;
+        tinygltf::TinyGLTF loader;
+        std::string err, warn;
+        bool ok = ends_with_glb(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+        if (!ok)
+            return rt_fail(RT_ERR_INPUT, "%s: %s", path, err.empty() ? "tinygltf failed to load the file" : one_line(err).c_str());
+        if (!warn.empty())
+            rt_warn("%s: %s", path, one_line(warn).c_str());
+        Loader(path, model, scene).run();
+        return RT_OK;
+    } catch (const load_failed &) {
+        return rt_last_status();
+    } catch (const std::bad_alloc &) {
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory", path);
+    } catch (const std::exception &e) {
+        return rt_fail(RT_ERR_INPUT, "%s: %s", path, e.what());
+    }
+}
