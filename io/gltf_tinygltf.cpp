@@ -753,8 +753,10 @@ void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<in
         ix.resize(dv.size());
         for (size_t k = 0; k < dv.size(); ++k) {
             if (!(dv[k] < (double)nv))
-                fail("mesh %d (%s) primitive %d: index %.0f at %zu of accessor %d out of range (%zu vertices)", gm,
-                     m_.meshes[gm].name.c_str(), p, dv[k], k, pr.indices, nv);
+                fail("mesh %d%s%s%s primitive %d: index %.0f at position %zu of indices accessor %d out of range "
+                     "(POSITION accessor %d has %zu vertices)",
+                     gm, m_.meshes[gm].name.empty() ? "" : " \"", m_.meshes[gm].name.c_str(),
+                     m_.meshes[gm].name.empty() ? "" : "\"", p, dv[k], k, pr.indices, pa, nv);
             ix[k] = (uint32_t)dv[k];
         }
     } else {
@@ -1054,7 +1056,7 @@ void Loader::run()
     mat_offset_.assign(m_.meshes.size(), -1);
 
     std::vector<int> roots;
-    if (m_.defaultScene >= 0 && (size_t)m_.defaultScene >= m_.scenes.size())
+    if (!m_.scenes.empty() && m_.defaultScene >= 0 && (size_t)m_.defaultScene >= m_.scenes.size())
         fail("scene %d out of range (%zu scenes)", m_.defaultScene, m_.scenes.size());
     if (!m_.scenes.empty()) {
         roots = m_.scenes[m_.defaultScene >= 0 ? m_.defaultScene : 0].nodes;
@@ -1075,11 +1077,46 @@ void Loader::run()
         rt_scene_default_camera(s_);
 }
 
-bool ends_with_glb(const char *path)
+// The GLB header, checked before tinygltf so a glTF 1.0 binary or a truncated file gets a precise
+// message. Returns 1 for GLB, 0 for JSON (anything else), -1 after rt_fail.
+int sniff_glb(const char *path)
 {
+    FILE *f = std::fopen(path, "rb");
+    if (!f) {
+        rt_fail(RT_ERR_INPUT, "%s: cannot open", path);
+        return -1;
+    }
+    unsigned char h[12];
+    size_t got = std::fread(h, 1, sizeof h, f);
+    std::fseek(f, 0, SEEK_END);
+    long size = std::ftell(f);
+    std::fclose(f);
     size_t n = std::strlen(path);
-    return n >= 4 && (path[n - 4] == '.') && (path[n - 3] | 32) == 'g' && (path[n - 2] | 32) == 'l' &&
-           (path[n - 1] | 32) == 'b';
+    bool named_glb = n >= 4 && path[n - 4] == '.' && (path[n - 3] | 32) == 'g' && (path[n - 2] | 32) == 'l' &&
+                     (path[n - 1] | 32) == 'b';
+    if (got < 4 || std::memcmp(h, "glTF", 4) != 0) {
+        if (named_glb && got >= 1 && h[0] != '{' && h[0] != ' ' && h[0] != '\n' && h[0] != '\t' && h[0] != '\r') {
+            rt_fail(RT_ERR_INPUT, "%s: not a GLB file (the magic is not 'glTF')", path);
+            return -1;
+        }
+        return 0;
+    }
+    if (got < 12) {
+        rt_fail(RT_ERR_INPUT, "%s: truncated GLB header (%zu bytes)", path, got);
+        return -1;
+    }
+    uint32_t version = h[4] | h[5] << 8 | h[6] << 16 | (uint32_t)h[7] << 24;
+    uint32_t length = h[8] | h[9] << 8 | h[10] << 16 | (uint32_t)h[11] << 24;
+    if (version != 2) {
+        rt_fail(RT_ERR_INPUT, "%s: unsupported glTF version %u.0 (binary glTF %u; only 2.x is supported)", path,
+                version, version);
+        return -1;
+    }
+    if (size >= 0 && (uint64_t)length > (uint64_t)size) {
+        rt_fail(RT_ERR_INPUT, "%s: truncated GLB: the header declares %u bytes, the file has %ld", path, length, size);
+        return -1;
+    }
+    return 1;
 }
 
 } // namespace
@@ -1087,11 +1124,14 @@ bool ends_with_glb(const char *path)
 extern "C" rt_status rt_gltf_load(const char *path, rt_scene *scene)
 {
     try {
+        int glb = sniff_glb(path); // by content, not by name: a .gltf may hold GLB and vice versa
+        if (glb < 0)
+            return rt_last_status();
         tinygltf::Model model;
         tinygltf::TinyGLTF loader;
         std::string err, warn;
-        bool ok = ends_with_glb(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+        bool ok = glb ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
         if (!ok)
             return rt_fail(RT_ERR_INPUT, "%s: %s", path, err.empty() ? "tinygltf failed to load the file" : one_line(err).c_str());
         if (!warn.empty())

@@ -377,6 +377,63 @@ static void test_assimp_models(void)
     }
 }
 
+/* Strips, fans and lists of the glTF-Asset-Generator primitive-mode files describe the same quad:
+ * two triangles whose winding agrees with the TRIANGLES file, with the same total area. */
+static void test_primitive_modes(void)
+{
+    const char *dir = "/usr/share/assimp/models/glTF2/glTF-Asset-Generator/Mesh_PrimitiveMode";
+    static const int files[] = {6, 4, 5, 11, 12, 13, 14, 15}; /* 06: TRIANGLES, the reference */
+    double ref_n[3] = {0, 0, 0}, ref_area = 0.0;
+    char path[512];
+    for (size_t f = 0; f < sizeof files / sizeof files[0]; ++f) {
+        snprintf(path, sizeof path, "%s/Mesh_PrimitiveMode_%02d.gltf", dir, files[f]);
+        struct stat st_;
+        if (stat(path, &st_) != 0) {
+            printf("%s missing: primitive-mode check skipped\n", path);
+            return;
+        }
+        rt_scene *s = NULL;
+        REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s: %s", path, rt_last_error());
+        REQUIRE(s->num_instances == 1 && s->meshes[0].num_tris == 2, "%s: %u tris", path, s->meshes[0].num_tris);
+        const rt_mesh *m = &s->meshes[0];
+        double area = 0.0;
+        for (uint32_t t = 0; t < 2; ++t) {
+            const float *a = &m->positions[3 * m->indices[3 * t]], *b = &m->positions[3 * m->indices[3 * t + 1]],
+                        *c = &m->positions[3 * m->indices[3 * t + 2]];
+            double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+            area += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (f == 0 && t == 0)
+                memcpy(ref_n, n, sizeof n);
+            CHECK(n[0] * ref_n[0] + n[1] * ref_n[1] + n[2] * ref_n[2] > 0.0, "%s: triangle %u winding", path, t);
+        }
+        if (f == 0)
+            ref_area = area;
+        CHECK(fabs(area - ref_area) < 1e-6 * ref_area, "%s: area %g vs %g", path, area, ref_area);
+        rt_scene_release(s);
+    }
+}
+
+static void test_camera(void)
+{
+    const char *path = "/usr/share/assimp/models/glTF2/cameras/Cameras.gltf";
+    struct stat st_;
+    if (stat(path, &st_) != 0)
+        return;
+    rt_scene *s = NULL;
+    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s: %s", path, rt_last_error());
+    /* node 1: translation (0.5, 0.5, 3), perspective yfov 0.7, aspect 1, looking down -Z */
+    const rt_camera *c = &s->camera;
+    CHECK(c->from_file == 1 && c->yfov == 0.7 && c->aspect == 1.0 && c->znear == 0.01, "%s: camera parameters", path);
+    CHECK(c->position[0] == 0.5 && c->position[1] == 0.5 && c->position[2] == 3.0 && c->forward[2] == -1.0 &&
+              c->up[1] == 1.0,
+          "%s: camera pose", path);
+    printf("Cameras.gltf camera: pos %g %g %g fwd %g %g %g yfov %g aspect %g\n", s->camera.position[0],
+           s->camera.position[1], s->camera.position[2], s->camera.forward[0], s->camera.forward[1],
+           s->camera.forward[2], s->camera.yfov, s->camera.aspect);
+    rt_scene_release(s);
+}
+
 /* ------------------------------------------------------------------ hand-made bad inputs */
 static void test_bad_inputs(void)
 {
@@ -385,8 +442,8 @@ static void test_bad_inputs(void)
         const char *needle; /* in the message; NULL: must load */
     } k_bad[] = {
         {"empty.glb", "empty"},
-        {"truncated.glb", ""},
-        {"bad_magic.glb", ""},
+        {"truncated.glb", "truncated GLB"},
+        {"bad_magic.glb", "magic"},
         {"malformed_json.gltf", ""},
         {"missing_bin.gltf", "missing.bin"},
         {"index_out_of_range.gltf", "out of range"},
@@ -434,6 +491,8 @@ int main(void)
     test_model_helpers();
     test_shared_scenes();
     test_assimp_models();
+    test_primitive_modes();
+    test_camera();
     test_bad_inputs();
     return rt_test_finish("test_scene_load");
 }
