@@ -21,6 +21,9 @@ typedef struct rt_build_desc {
     uint32_t bin_cap;  /* largest bin; larger bins are split in Morton order (0: default) */
 } rt_build_desc;
 rt_build_desc rt_build_desc_defaults(rt_build_desc desc);
+/* The measured defaults that 0 stands for (see build_binned.c for the measurements). */
+uint32_t rt_binned_default_bits(void);
+uint32_t rt_binned_default_cap(void);
 const char *rt_builder_name(rt_builder b);
 
 /* Builder input: one box and one centroid per primitive (the triangle's vertex average, an

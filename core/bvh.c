@@ -1,0 +1,42 @@
+/* bvh.c - builder dispatch, defaults and names. */
+#include "rt_bvh.h"
+#include <stdlib.h>
+
+rt_build_desc rt_build_desc_defaults(rt_build_desc desc)
+{
+    if (!desc.bin_bits)
+        desc.bin_bits = rt_binned_default_bits();
+    if (!desc.bin_cap)
+        desc.bin_cap = rt_binned_default_cap();
+    return desc;
+}
+
+const char *rt_builder_name(rt_builder b)
+{
+    switch (b) {
+    case RT_BUILDER_BINNED: return "binned";
+    case RT_BUILDER_NAIVE: return "naive";
+    }
+    return "unknown";
+}
+
+rt_status rt_build(const rt_build_input *in, const rt_build_desc *desc, rt_bvh *out)
+{
+    rt_builder b = desc ? desc->builder : RT_BUILDER_BINNED;
+    switch (b) {
+    case RT_BUILDER_BINNED: return rt_build_binned(in, desc, out);
+    case RT_BUILDER_NAIVE: return rt_build_naive(in, out);
+    }
+    out->nodes = NULL;
+    out->num_nodes = out->root = 0;
+    return rt_fail(RT_ERR_INPUT, "bvh build: unknown builder %d", (int)b);
+}
+
+void rt_bvh_free(rt_bvh *bvh)
+{
+    if (!bvh)
+        return;
+    free(bvh->nodes);
+    bvh->nodes = NULL;
+    bvh->num_nodes = bvh->root = 0;
+}

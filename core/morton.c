@@ -1,0 +1,39 @@
+/* morton.c - 30-bit Morton codes (10 bits per axis), the z-order key of the binned builder.
+ *
+ * A point is quantised to a 1024^3 grid spanning [lo, hi] per axis; points outside are clamped
+ * to the border cells, a flat axis (hi == lo) and NaN map to cell 0, so any float input gives a
+ * valid code. The quantisation runs in double so that the cell of a point does not depend on
+ * float rounding of (x - lo) / (hi - lo). Bit layout: x in bits 2, 5, ..., 29, y in 1, 4, ...,
+ * z in 0, 3, ... (x most significant), so the top 3k bits are the k-level octree cell. */
+#include "rt_bvh.h"
+
+static uint32_t rt_morton_cell(float x, float lo, float hi)
+{
+    double ext = (double)hi - (double)lo;
+    if (!(ext > 0.0))
+        return 0;
+    double t = ((double)x - (double)lo) / ext * 1024.0;
+    if (!(t > 0.0)) /* also NaN */
+        return 0;
+    if (t >= 1023.0)
+        return 1023;
+    return (uint32_t)t;
+}
+
+/* Spread the low 10 bits of v so that bit i lands on bit 3i. */
+static uint32_t rt_morton_spread(uint32_t v)
+{
+    v &= 0x3FFu;
+    v = (v | (v << 16)) & 0x030000FFu;
+    v = (v | (v << 8)) & 0x0300F00Fu;
+    v = (v | (v << 4)) & 0x030C30C3u;
+    v = (v | (v << 2)) & 0x09249249u;
+    return v;
+}
+
+uint32_t rt_morton3(float x, float y, float z, const float lo[3], const float hi[3])
+{
+    return (rt_morton_spread(rt_morton_cell(x, lo[0], hi[0])) << 2) |
+           (rt_morton_spread(rt_morton_cell(y, lo[1], hi[1])) << 1) |
+           rt_morton_spread(rt_morton_cell(z, lo[2], hi[2]));
+}
