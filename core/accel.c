@@ -1,0 +1,569 @@
+/* accel.c - the two-level roped BVH (Section 3.2): one object-space tree per unique mesh (the
+ * per-model pool, built once) and one scene tree over instances (rebuilt per frame), all in one
+ * RtNode array, or one world-space tree when flattened.
+ *
+ * Pool layout: the mesh trees in mesh order, then the scene tree; RtTri in each mesh tree's leaf
+ * order, mesh after mesh, so a leaf's range is relative to its mesh's tri_offset. A mesh whose
+ * triangles were all dropped has node_count 0; its instances stay in the instance array but are
+ * left out of the scene tree.
+ * Dropped triangles: a vertex not finite, or zero area by an exact cross product of the float
+ * edges (v1 - v0, v2 - v0 rounded to float; their products are exact in double, so a component
+ * is zero exactly when its two products are equal). An edge that overflows counts as non-finite.
+ * Scene tree: a leaf per instance (count 1, first = instance id); its box is the world AABB of
+ * the mesh tree's root box (8 corners transformed in double) rounded outward to float, and its
+ * centroid the box centre.
+ * Flat mode: one tree over every instance's triangles transformed to world space in double and
+ * rounded to nearest float (identity instances are copied bit for bit). A triangle is dropped
+ * when its object-space form is (the same set as two-level mode) or its world-space form became
+ * degenerate or non-finite by the rounding; dropped_tris counts instanced triangles there. RtTri.inst is the
+ * instance id; the real instances keep their transforms and materials (for shading) but own no
+ * nodes (node_offset = node_count = tri_offset = 0); instances[num real] is the pseudo-instance
+ * (RT_INST_FLAT | RT_INST_IDENTITY, mesh = RT_INVALID_ID) holding the world tree, and the scene
+ * tree is one leaf pointing at it. accel->num_instances counts the array (real + 1 in flat
+ * mode); header.num_instances counts the real ones. */
+#include "rt_accel.h"
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include <time.h>
+
+static double rt_now_us(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e6 + (double)t.tv_nsec * 1e-3;
+}
+
+static const char *rt_src(const rt_scene *scene)
+{
+    return scene->source ? scene->source : "scene";
+}
+
+/* Builder input arrays for up to cap primitives. */
+typedef struct rt_prims {
+    float *bmin, *bmax, *centroid;
+    uint32_t count;
+} rt_prims;
+
+static rt_status rt_prims_alloc(rt_prims *p, uint32_t cap)
+{
+    size_t n = 3 * (size_t)(cap ? cap : 1);
+    p->bmin = malloc(n * sizeof(float));
+    p->bmax = malloc(n * sizeof(float));
+    p->centroid = malloc(n * sizeof(float));
+    p->count = 0;
+    if (!p->bmin || !p->bmax || !p->centroid)
+        return rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %u primitives", cap);
+    return RT_OK;
+}
+
+static void rt_prims_free(rt_prims *p)
+{
+    free(p->bmin);
+    free(p->bmax);
+    free(p->centroid);
+    memset(p, 0, sizeof *p);
+}
+
+static void rt_prims_add_tri(rt_prims *p, const float v[9])
+{
+    uint32_t i = p->count++;
+    for (int a = 0; a < 3; ++a) {
+        float x = v[a], y = v[3 + a], z = v[6 + a];
+        p->bmin[3 * (size_t)i + a] = fminf(x, fminf(y, z));
+        p->bmax[3 * (size_t)i + a] = fmaxf(x, fmaxf(y, z));
+        p->centroid[3 * (size_t)i + a] = (float)(((double)x + (double)y + (double)z) / 3.0);
+    }
+}
+
+/* 1 if the float triangle goes into the tree. */
+static int rt_tri_keep(const float v[9])
+{
+    for (int k = 0; k < 9; ++k)
+        if (!isfinite(v[k]))
+            return 0;
+    float e1[3], e2[3];
+    for (int a = 0; a < 3; ++a) {
+        e1[a] = v[3 + a] - v[a];
+        e2[a] = v[6 + a] - v[a];
+        if (!isfinite(e1[a]) || !isfinite(e2[a]))
+            return 0;
+    }
+    return (double)e1[1] * e2[2] != (double)e1[2] * e2[1] || (double)e1[2] * e2[0] != (double)e1[0] * e2[2] ||
+           (double)e1[0] * e2[1] != (double)e1[1] * e2[0];
+}
+
+static rt_status rt_mesh_tri(const rt_scene *scene, uint32_t mi, uint32_t t, float v[9])
+{
+    const rt_mesh *m = &scene->meshes[mi];
+    for (int k = 0; k < 3; ++k) {
+        uint32_t idx = m->indices[3 * (size_t)t + k];
+        if (idx >= m->num_vertices)
+            return rt_fail(RT_ERR_INPUT, "%s: mesh %u triangle %u: vertex index %u out of %u vertices", rt_src(scene),
+                           mi, t, idx, m->num_vertices);
+        memcpy(v + 3 * k, m->positions + 3 * (size_t)idx, 3 * sizeof(float));
+    }
+    return RT_OK;
+}
+
+/* Build and rope one tree. */
+static rt_status rt_accel_tree(const rt_prims *p, const rt_build_desc *desc, RtNode **nodes, uint32_t *nn,
+                               uint32_t **order)
+{
+    rt_build_input in = {p->count, p->bmin, p->bmax, p->centroid};
+    rt_bvh bvh;
+    rt_status st = rt_build(&in, desc, &bvh);
+    if (st != RT_OK)
+        return st;
+    st = rt_rope_link(&bvh, nodes, nn, order);
+    rt_bvh_free(&bvh);
+    return st;
+}
+
+/* Append n nodes to the pool. */
+static rt_status rt_accel_append_nodes(rt_accel *a, const RtNode *nodes, uint32_t n)
+{
+    if (n == 0)
+        return RT_OK;
+    if ((uint64_t)a->num_nodes + n > UINT32_MAX)
+        return rt_fail(RT_ERR_INPUT, "accel: more than 2^32 nodes");
+    RtNode *grown = realloc(a->nodes, ((size_t)a->num_nodes + n) * sizeof *grown);
+    if (!grown)
+        return rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %u nodes", a->num_nodes + n);
+    a->nodes = grown;
+    memcpy(a->nodes + a->num_nodes, nodes, (size_t)n * sizeof *nodes);
+    a->num_nodes += n;
+    return RT_OK;
+}
+
+static int rt_is_identity(const double m[12])
+{
+    static const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    for (int k = 0; k < 12; ++k)
+        if (m[k] != id[k])
+            return 0;
+    return 1;
+}
+
+static int rt_transform_finite(const rt_instance *in)
+{
+    for (int k = 0; k < 12; ++k)
+        if (!isfinite(in->object_to_world[k]) || !isfinite(in->world_to_object[k]))
+            return 0;
+    return 1;
+}
+
+static void rt_xform(const double m[12], const double p[3], double out[3])
+{
+    for (int r = 0; r < 3; ++r)
+        out[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+static float rt_round_down(double d)
+{
+    float f = (float)d;
+    return (double)f > d ? nextafterf(f, -INFINITY) : f;
+}
+
+static float rt_round_up(double d)
+{
+    float f = (float)d;
+    return (double)f < d ? nextafterf(f, INFINITY) : f;
+}
+
+static void rt_fill_instance(RtInstance *dst, const rt_instance *src)
+{
+    memset(dst, 0, sizeof *dst);
+    for (int k = 0; k < 12; ++k) {
+        dst->world_to_object[k] = (float)src->world_to_object[k];
+        dst->object_to_world[k] = (float)src->object_to_world[k];
+    }
+    dst->material_offset = src->material_offset;
+    dst->mesh = src->mesh;
+    dst->flags = rt_is_identity(src->object_to_world) ? RT_INST_IDENTITY : 0u;
+}
+
+/* The scene tree over the instances (two-level mode), appended at the end of the pool. */
+static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const rt_build_desc *desc)
+{
+    double t0 = rt_now_us();
+    uint32_t n = scene->num_instances;
+    rt_prims p = {0};
+    uint32_t *ids = malloc((size_t)(n ? n : 1) * sizeof *ids);
+    rt_status st = ids ? rt_prims_alloc(&p, n) : rt_fail(RT_ERR_RUNTIME, "accel: out of memory");
+    RtNode *nodes = NULL;
+    uint32_t nn = 0, *order = NULL;
+    if (st != RT_OK)
+        goto done;
+    for (uint32_t i = 0; i < n; ++i) {
+        const rt_instance *inst = &scene->instances[i];
+        const rt_accel_mesh *am = &a->meshes[inst->mesh];
+        if (am->node_count == 0)
+            continue;
+        const RtNode *root = &a->nodes[am->node_offset];
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int c = 0; c < 8; ++c) {
+            double q[3] = {(c & 1) ? root->bmax[0] : root->bmin[0], (c & 2) ? root->bmax[1] : root->bmin[1],
+                           (c & 4) ? root->bmax[2] : root->bmin[2]}, w[3];
+            rt_xform(inst->object_to_world, q, w);
+            for (int k = 0; k < 3; ++k) {
+                lo[k] = fmin(lo[k], w[k]);
+                hi[k] = fmax(hi[k], w[k]);
+            }
+        }
+        uint32_t j = p.count++;
+        for (int k = 0; k < 3; ++k) {
+            p.bmin[3 * (size_t)j + k] = rt_round_down(lo[k]);
+            p.bmax[3 * (size_t)j + k] = rt_round_up(hi[k]);
+            if (!isfinite(p.bmin[3 * (size_t)j + k]) || !isfinite(p.bmax[3 * (size_t)j + k])) {
+                st = rt_fail(RT_ERR_INPUT, "%s: instance %u's world bounds overflow float", rt_src(scene), i);
+                goto done;
+            }
+            p.centroid[3 * (size_t)j + k] = (float)(0.5 * (lo[k] + hi[k]));
+        }
+        ids[j] = i;
+    }
+    st = rt_accel_tree(&p, desc, &nodes, &nn, &order);
+    if (st != RT_OK)
+        goto done;
+    for (uint32_t i = 0; i < nn; ++i)
+        if (nodes[i].leaf)
+            nodes[i].leaf = (ids[order[nodes[i].leaf >> RT_LEAF_COUNT_BITS]] << RT_LEAF_COUNT_BITS) | 1u;
+    a->header.scene_node_offset = a->num_nodes;
+    a->header.scene_node_count = nn;
+    st = rt_accel_append_nodes(a, nodes, nn);
+    if (st != RT_OK)
+        goto done;
+    rt_bvh_eval(nodes, nn, &a->scene_stats);
+done:
+    free(nodes);
+    free(order);
+    free(ids);
+    rt_prims_free(&p);
+    a->scene_build_us = rt_now_us() - t0;
+    return st;
+}
+
+/* The per-mesh pool (two-level mode). */
+static rt_status rt_accel_pool(rt_accel *a, const rt_scene *scene, const rt_build_desc *desc)
+{
+    uint64_t total = 0;
+    uint32_t maxt = 0;
+    for (uint32_t m = 0; m < scene->num_meshes; ++m) {
+        total += scene->meshes[m].num_tris;
+        if (scene->meshes[m].num_tris > maxt)
+            maxt = scene->meshes[m].num_tris;
+    }
+    if (total > RT_LEAF_MAX_FIRST)
+        return rt_fail(RT_ERR_INPUT, "%s: %llu triangles is more than the node layout holds", rt_src(scene),
+                       (unsigned long long)total);
+    a->num_meshes = scene->num_meshes;
+    a->meshes = calloc(a->num_meshes ? a->num_meshes : 1, sizeof *a->meshes);
+    a->tris = malloc((size_t)(total ? total : 1) * sizeof *a->tris);
+    uint32_t *kept = malloc((size_t)(maxt ? maxt : 1) * sizeof *kept);
+    rt_prims p = {0};
+    rt_status st = a->meshes && a->tris && kept ? rt_prims_alloc(&p, maxt)
+                                                : rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %llu triangles",
+                                                          (unsigned long long)total);
+    for (uint32_t mi = 0; mi < scene->num_meshes && st == RT_OK; ++mi) {
+        double t0 = rt_now_us();
+        const rt_mesh *m = &scene->meshes[mi];
+        p.count = 0;
+        for (uint32_t t = 0; t < m->num_tris; ++t) {
+            float v[9];
+            if ((st = rt_mesh_tri(scene, mi, t, v)) != RT_OK)
+                break;
+            if (!rt_tri_keep(v)) {
+                ++a->dropped_tris;
+                continue;
+            }
+            kept[p.count] = t;
+            rt_prims_add_tri(&p, v);
+        }
+        if (st != RT_OK)
+            break;
+        RtNode *nodes = NULL;
+        uint32_t nn = 0, *order = NULL;
+        st = rt_accel_tree(&p, desc, &nodes, &nn, &order);
+        rt_accel_mesh *am = &a->meshes[mi];
+        am->node_offset = a->num_nodes;
+        am->node_count = nn;
+        am->tri_offset = a->num_tris;
+        am->tri_count = p.count;
+        if (st == RT_OK)
+            st = rt_accel_append_nodes(a, nodes, nn);
+        if (st == RT_OK) {
+            for (uint32_t k = 0; k < p.count; ++k) {
+                uint32_t prim = kept[order[k]];
+                RtTri *tri = &a->tris[a->num_tris++];
+                float v[9];
+                rt_mesh_tri(scene, mi, prim, v);
+                memcpy(tri->v0, v, sizeof tri->v0);
+                memcpy(tri->v1, v + 3, sizeof tri->v1);
+                memcpy(tri->v2, v + 6, sizeof tri->v2);
+                tri->prim = prim;
+                tri->inst = RT_INVALID_ID;
+                tri->submesh = m->tri_submesh ? m->tri_submesh[prim] : 0u;
+            }
+            am->build_us = rt_now_us() - t0;
+            rt_bvh_eval(nodes, nn, &am->stats);
+        }
+        free(nodes);
+        free(order);
+    }
+    free(kept);
+    rt_prims_free(&p);
+    return st;
+}
+
+/* The single-level world-space tree (flat mode). */
+static rt_status rt_accel_flat(rt_accel *a, const rt_scene *scene, const rt_build_desc *desc)
+{
+    uint64_t total = 0;
+    for (uint32_t i = 0; i < scene->num_instances; ++i)
+        total += scene->meshes[scene->instances[i].mesh].num_tris;
+    if (total > RT_LEAF_MAX_FIRST)
+        return rt_fail(RT_ERR_INPUT, "%s: %llu instanced triangles is more than the node layout holds",
+                       rt_src(scene), (unsigned long long)total);
+    a->num_meshes = 1;
+    a->meshes = calloc(1, sizeof *a->meshes);
+    a->tris = malloc((size_t)(total ? total : 1) * sizeof *a->tris);
+    float *world = malloc(9 * (size_t)(total ? total : 1) * sizeof *world);
+    uint32_t *src = malloc(2 * (size_t)(total ? total : 1) * sizeof *src); /* (inst, prim) */
+    rt_prims p = {0};
+    rt_status st = a->meshes && a->tris && world && src
+                       ? rt_prims_alloc(&p, (uint32_t)total)
+                       : rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %llu triangles", (unsigned long long)total);
+    double t0 = rt_now_us();
+    for (uint32_t i = 0; i < scene->num_instances && st == RT_OK; ++i) {
+        const rt_instance *inst = &scene->instances[i];
+        int identity = rt_is_identity(inst->object_to_world);
+        for (uint32_t t = 0; t < scene->meshes[inst->mesh].num_tris; ++t) {
+            float *v = world + 9 * (size_t)p.count;
+            if ((st = rt_mesh_tri(scene, inst->mesh, t, v)) != RT_OK)
+                break;
+            int keep = rt_tri_keep(v);
+            if (keep && !identity)
+                for (int k = 0; k < 3; ++k) {
+                    double q[3] = {v[3 * k], v[3 * k + 1], v[3 * k + 2]}, w[3];
+                    rt_xform(inst->object_to_world, q, w);
+                    for (int c = 0; c < 3; ++c)
+                        v[3 * k + c] = (float)w[c];
+                }
+            if (!keep || !rt_tri_keep(v)) {
+                ++a->dropped_tris;
+                continue;
+            }
+            src[2 * (size_t)p.count] = i;
+            src[2 * (size_t)p.count + 1] = t;
+            rt_prims_add_tri(&p, v);
+        }
+    }
+    RtNode *nodes = NULL;
+    uint32_t nn = 0, *order = NULL;
+    if (st == RT_OK)
+        st = rt_accel_tree(&p, desc, &nodes, &nn, &order);
+    if (st == RT_OK)
+        st = rt_accel_append_nodes(a, nodes, nn);
+    if (st == RT_OK) {
+        for (uint32_t k = 0; k < p.count; ++k) {
+            uint32_t j = order[k], ii = src[2 * (size_t)j], prim = src[2 * (size_t)j + 1];
+            const rt_mesh *m = &scene->meshes[scene->instances[ii].mesh];
+            const float *v = world + 9 * (size_t)j;
+            RtTri *tri = &a->tris[a->num_tris++];
+            memcpy(tri->v0, v, sizeof tri->v0);
+            memcpy(tri->v1, v + 3, sizeof tri->v1);
+            memcpy(tri->v2, v + 6, sizeof tri->v2);
+            tri->prim = prim;
+            tri->inst = ii;
+            tri->submesh = m->tri_submesh ? m->tri_submesh[prim] : 0u;
+        }
+        rt_accel_mesh *am = &a->meshes[0];
+        am->node_offset = 0;
+        am->node_count = nn;
+        am->tri_offset = 0;
+        am->tri_count = p.count;
+        am->build_us = rt_now_us() - t0;
+        rt_bvh_eval(nodes, nn, &am->stats);
+    }
+    free(nodes);
+    free(order);
+    free(world);
+    free(src);
+    rt_prims_free(&p);
+    return st;
+}
+
+/* Flat mode's scene tree: one leaf over the pseudo-instance. */
+static rt_status rt_accel_flat_scene(rt_accel *a)
+{
+    double t0 = rt_now_us();
+    uint32_t pseudo = a->header.num_instances;
+    RtInstance *pi = &a->instances[pseudo];
+    memset(pi, 0, sizeof *pi);
+    for (int r = 0; r < 3; ++r)
+        pi->world_to_object[5 * r] = pi->object_to_world[5 * r] = 1.0f;
+    pi->node_offset = 0;
+    pi->node_count = a->meshes[0].node_count;
+    pi->tri_offset = 0;
+    pi->mesh = RT_INVALID_ID;
+    pi->flags = RT_INST_FLAT | RT_INST_IDENTITY;
+    a->header.scene_node_offset = a->num_nodes;
+    a->header.scene_node_count = 0;
+    memset(&a->scene_stats, 0, sizeof a->scene_stats);
+    rt_status st = RT_OK;
+    if (pi->node_count) {
+        RtNode leaf = a->nodes[0];
+        leaf.skip = 1;
+        leaf.leaf = (pseudo << RT_LEAF_COUNT_BITS) | 1u;
+        st = rt_accel_append_nodes(a, &leaf, 1);
+        if (st == RT_OK) {
+            a->header.scene_node_count = 1;
+            rt_bvh_eval(&leaf, 1, &a->scene_stats);
+        }
+    }
+    a->scene_build_us = rt_now_us() - t0;
+    return st;
+}
+
+static int rt_accel_want_flat(const rt_scene *scene, rt_flatten f)
+{
+    if (f == RT_FLATTEN_ON)
+        return 1;
+    if (f != RT_FLATTEN_AUTO)
+        return 0;
+    uint32_t *uses = calloc(scene->num_meshes ? scene->num_meshes : 1, sizeof *uses);
+    if (!uses)
+        return 0; /* two-level is always correct */
+    int flat = 1;
+    for (uint32_t i = 0; i < scene->num_instances && flat; ++i) {
+        if (!rt_is_identity(scene->instances[i].object_to_world))
+            flat = 0;
+        else if (++uses[scene->instances[i].mesh] > 1)
+            flat = 0;
+    }
+    for (uint32_t m = 0; m < scene->num_meshes && flat; ++m)
+        if (uses[m] != 1)
+            flat = 0;
+    free(uses);
+    return flat;
+}
+
+static rt_status rt_accel_check_scene(const rt_scene *scene)
+{
+    if (scene->num_instances >= RT_LEAF_MAX_FIRST)
+        return rt_fail(RT_ERR_INPUT, "%s: %u instances is more than the node layout holds", rt_src(scene),
+                       scene->num_instances);
+    for (uint32_t i = 0; i < scene->num_instances; ++i) {
+        const rt_instance *in = &scene->instances[i];
+        if (in->mesh >= scene->num_meshes)
+            return rt_fail(RT_ERR_INPUT, "%s: instance %u names mesh %u of %u", rt_src(scene), i, in->mesh,
+                           scene->num_meshes);
+        if (!rt_transform_finite(in))
+            return rt_fail(RT_ERR_INPUT, "%s: instance %u has a non-finite transform", rt_src(scene), i);
+    }
+    for (uint32_t m = 0; m < scene->num_meshes; ++m)
+        if (scene->meshes[m].num_tris && (!scene->meshes[m].indices || !scene->meshes[m].positions))
+            return rt_fail(RT_ERR_INPUT, "%s: mesh %u has triangles but no indices or positions", rt_src(scene), m);
+    return RT_OK;
+}
+
+rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc_in, rt_accel **out)
+{
+    *out = NULL;
+    rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
+    desc.build = rt_build_desc_defaults(desc.build);
+    rt_status st = rt_accel_check_scene(scene);
+    if (st != RT_OK)
+        return st;
+    rt_accel *a = calloc(1, sizeof *a);
+    if (!a)
+        return rt_fail(RT_ERR_RUNTIME, "accel: out of memory");
+    a->flat = rt_accel_want_flat(scene, desc.flatten);
+    a->header.num_instances = scene->num_instances;
+    a->num_instances = scene->num_instances + (a->flat ? 1u : 0u);
+    a->instances = calloc(a->num_instances ? a->num_instances : 1, sizeof *a->instances);
+    if (!a->instances) {
+        st = rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %u instances", a->num_instances);
+        rt_accel_release(a);
+        return st;
+    }
+    double t0 = rt_now_us();
+    st = a->flat ? rt_accel_flat(a, scene, &desc.build) : rt_accel_pool(a, scene, &desc.build);
+    a->mesh_build_us = rt_now_us() - t0;
+    if (st == RT_OK) {
+        for (uint32_t i = 0; i < scene->num_instances; ++i) {
+            rt_fill_instance(&a->instances[i], &scene->instances[i]);
+            if (!a->flat) {
+                const rt_accel_mesh *am = &a->meshes[scene->instances[i].mesh];
+                a->instances[i].node_offset = am->node_offset;
+                a->instances[i].node_count = am->node_count;
+                a->instances[i].tri_offset = am->tri_offset;
+            }
+        }
+        st = a->flat ? rt_accel_flat_scene(a) : rt_accel_scene_tree(a, scene, &desc.build);
+    }
+    a->header.num_tris = a->num_tris;
+    if (st != RT_OK) {
+        rt_accel_release(a);
+        return st;
+    }
+    *out = a;
+    return RT_OK;
+}
+
+rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc_in)
+{
+    rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
+    desc.build = rt_build_desc_defaults(desc.build);
+    if (a->flat) {
+        /* The world-space triangles are the scene: moving an instance means rebuilding them. */
+        rt_accel *fresh;
+        rt_status st = rt_accel_build(scene, &desc, &fresh);
+        if (st != RT_OK)
+            return st;
+        rt_accel old = *a;
+        *a = *fresh;
+        *fresh = old;
+        rt_accel_release(fresh);
+        return RT_OK;
+    }
+    rt_status st = rt_accel_check_scene(scene);
+    if (st != RT_OK)
+        return st;
+    if (scene->num_instances != a->header.num_instances || scene->num_meshes != a->num_meshes)
+        return rt_fail(RT_ERR_INPUT, "%s: %u instances of %u meshes, the accel was built for %u of %u", rt_src(scene),
+                       scene->num_instances, scene->num_meshes, a->header.num_instances, a->num_meshes);
+    for (uint32_t i = 0; i < scene->num_instances; ++i) {
+        RtInstance keep = a->instances[i];
+        if (keep.mesh != scene->instances[i].mesh)
+            return rt_fail(RT_ERR_INPUT, "%s: instance %u changed its mesh; rebuild the accel", rt_src(scene), i);
+        rt_fill_instance(&a->instances[i], &scene->instances[i]);
+        a->instances[i].node_offset = keep.node_offset;
+        a->instances[i].node_count = keep.node_count;
+        a->instances[i].tri_offset = keep.tri_offset;
+    }
+    a->num_nodes = a->header.scene_node_offset; /* drop the old scene tree; the pool stays */
+    return rt_accel_scene_tree(a, scene, &desc.build);
+}
+
+void rt_accel_release(rt_accel *a)
+{
+    if (!a)
+        return;
+    free(a->nodes);
+    free(a->tris);
+    free(a->instances);
+    free(a->meshes);
+    free(a);
+}
+
+RtKernelData rt_accel_kernel_data(const rt_accel *a)
+{
+    RtKernelData kd;
+    kd.nodes = a->nodes;
+    kd.tris = a->tris;
+    kd.instances = a->instances;
+    kd.header = a->header;
+    return kd;
+}

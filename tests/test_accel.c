@@ -1,0 +1,388 @@
+/* test_accel.c - the two-level roped BVH and its flattened form on hand-made scenes. The scene
+ * structs are filled by hand (the scene module is not used here). */
+#include "rt_test.h"
+#include "core/rt_accel.h"
+#include <math.h>
+#include <string.h>
+
+static uint64_t rng_state = 12345;
+static double rnd(void)
+{
+    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* A mesh of separate random triangles (3 vertices each) in the unit cube; bad[] lists triangle
+ * ids made degenerate or non-finite. */
+static void make_mesh(rt_mesh *m, uint32_t ntris, const uint32_t *bad, uint32_t nbad, uint32_t submeshes)
+{
+    memset(m, 0, sizeof *m);
+    m->num_tris = ntris;
+    m->num_vertices = 3 * ntris;
+    m->positions = malloc(9 * (size_t)ntris * sizeof(float));
+    m->indices = malloc(3 * (size_t)ntris * sizeof(uint32_t));
+    m->tri_submesh = malloc((size_t)ntris * sizeof(uint32_t));
+    m->num_submeshes = submeshes;
+    for (uint32_t t = 0; t < ntris; ++t) {
+        double c[3] = {rnd(), rnd(), rnd()};
+        for (int k = 0; k < 3; ++k) {
+            for (int a = 0; a < 3; ++a)
+                m->positions[9 * t + 3 * k + a] = (float)(c[a] + 0.1 * (rnd() - 0.5));
+            m->indices[3 * t + k] = 3 * t + k;
+        }
+        m->tri_submesh[t] = t % submeshes;
+    }
+    for (uint32_t b = 0; b < nbad; ++b) {
+        float *v = m->positions + 9 * bad[b];
+        switch (b % 4) {
+        case 0: memcpy(v + 3, v, 3 * sizeof(float)); break;                       /* two equal vertices */
+        case 1: /* collinear, exactly representable */
+            for (int a = 0; a < 3; ++a)
+                v[a] = 0.5f, v[3 + a] = 0.75f, v[6 + a] = 1.0f;
+            break;
+        case 2: v[4] = NAN; break;
+        case 3: v[0] = INFINITY; break;
+        }
+    }
+}
+
+static void free_mesh(rt_mesh *m)
+{
+    free(m->positions);
+    free(m->indices);
+    free(m->tri_submesh);
+}
+
+/* object_to_world = T * R(axis z, then x) * S, with its inverse in double. */
+static void set_xform(rt_instance *in, double angle, double scale, double tx, double ty, double tz)
+{
+    double c = cos(angle), s = sin(angle);
+    double rz[9] = {c, -s, 0, s, c, 0, 0, 0, 1}, rx[9] = {1, 0, 0, 0, c, -s, 0, s, c}, r[9];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            r[3 * i + j] = 0;
+            for (int k = 0; k < 3; ++k)
+                r[3 * i + j] += rx[3 * i + k] * rz[3 * k + j];
+        }
+    double t[3] = {tx, ty, tz};
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            in->object_to_world[4 * i + j] = r[3 * i + j] * scale;
+            in->world_to_object[4 * i + j] = r[3 * j + i] / scale; /* R^T / s */
+        }
+        in->object_to_world[4 * i + 3] = t[i];
+    }
+    for (int i = 0; i < 3; ++i) {
+        double v = 0;
+        for (int j = 0; j < 3; ++j)
+            v -= in->world_to_object[4 * i + j] * t[j];
+        in->world_to_object[4 * i + 3] = v;
+    }
+}
+
+static void set_identity(rt_instance *in)
+{
+    memset(in->object_to_world, 0, sizeof in->object_to_world);
+    memset(in->world_to_object, 0, sizeof in->world_to_object);
+    for (int i = 0; i < 3; ++i)
+        in->object_to_world[5 * i] = in->world_to_object[5 * i] = 1.0;
+}
+
+static void xform(const double m[12], const float p[3], double w[3])
+{
+    for (int r = 0; r < 3; ++r)
+        w[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+}
+
+static int tri_is_bad(const rt_mesh *m, uint32_t t, const uint32_t *bad, uint32_t nbad)
+{
+    (void)m;
+    for (uint32_t b = 0; b < nbad; ++b)
+        if (bad[b] == t)
+            return 1;
+    return 0;
+}
+
+/* Boxes of the tris in a tree's leaf order, for rt_bvh_validate (leaf slot = primitive). */
+static void tri_boxes(const RtTri *tris, uint32_t n, float *bmin, float *bmax)
+{
+    for (uint32_t i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) {
+            bmin[3 * i + a] = fminf(tris[i].v0[a], fminf(tris[i].v1[a], tris[i].v2[a]));
+            bmax[3 * i + a] = fmaxf(tris[i].v0[a], fmaxf(tris[i].v1[a], tris[i].v2[a]));
+        }
+}
+
+static void check_mesh_tree(const rt_accel *acc, uint32_t mi, const char *what)
+{
+    const rt_accel_mesh *am = &acc->meshes[mi];
+    float *bmin = malloc(3 * (size_t)(am->tri_count + 1) * sizeof(float));
+    float *bmax = malloc(3 * (size_t)(am->tri_count + 1) * sizeof(float));
+    tri_boxes(acc->tris + am->tri_offset, am->tri_count, bmin, bmax);
+    CHECK(rt_bvh_validate(acc->nodes + am->node_offset, am->node_count, am->tri_count, bmin, bmax, NULL) == 0,
+          "%s: mesh %u tree invalid: %s", what, mi, rt_last_error());
+    CHECK(am->node_count == (am->tri_count ? 2 * am->tri_count - 1 : 0), "%s: mesh %u node count", what, mi);
+    CHECK(am->stats.nodes == am->node_count && am->stats.leaves == am->tri_count, "%s: mesh %u stats", what, mi);
+    free(bmin);
+    free(bmax);
+}
+
+/* Scene tree: a valid roped tree over the instances that have triangles; each leaf box holds
+ * the instance's world-space triangles. */
+static void check_scene_tree(const rt_accel *acc, const rt_scene *sc, const char *what)
+{
+    uint32_t n = acc->header.scene_node_count, off = acc->header.scene_node_offset;
+    CHECK(off + n == acc->num_nodes, "%s: the scene tree is last", what);
+    uint32_t *compact = malloc((sc->num_instances + 1) * sizeof *compact), nin = 0;
+    for (uint32_t i = 0; i < sc->num_instances; ++i)
+        compact[i] = acc->meshes[sc->instances[i].mesh].tri_count ? nin++ : UINT32_MAX;
+    RtNode *copy = malloc((n + 1) * sizeof *copy);
+    memcpy(copy, acc->nodes + off, n * sizeof *copy);
+    int ok = 1;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (!copy[i].leaf)
+            continue;
+        uint32_t inst = copy[i].leaf >> RT_LEAF_COUNT_BITS;
+        ok &= (copy[i].leaf & RT_LEAF_COUNT_MASK) == 1 && inst < sc->num_instances && compact[inst] != UINT32_MAX;
+        if (!ok)
+            break;
+        /* every vertex of every kept triangle of the instance, in world space (double), inside */
+        const rt_accel_mesh *am = &acc->meshes[sc->instances[inst].mesh];
+        for (uint32_t t = 0; t < am->tri_count; ++t) {
+            const RtTri *tri = &acc->tris[am->tri_offset + t];
+            const float *vs[3] = {tri->v0, tri->v1, tri->v2};
+            for (int k = 0; k < 3; ++k) {
+                double w[3];
+                xform(sc->instances[inst].object_to_world, vs[k], w);
+                for (int a = 0; a < 3; ++a)
+                    ok &= w[a] >= copy[i].bmin[a] && w[a] <= copy[i].bmax[a];
+            }
+        }
+        copy[i].leaf = (compact[inst] << RT_LEAF_COUNT_BITS) | 1u;
+    }
+    CHECK(ok, "%s: scene leaves: count 1, a real instance with triangles, world triangles inside", what);
+    CHECK(rt_bvh_validate(copy, n, nin, NULL, NULL, NULL) == 0, "%s: scene tree invalid: %s", what, rt_last_error());
+    CHECK(acc->scene_stats.leaves == nin, "%s: scene stats %u leaves for %u instances", what, acc->scene_stats.leaves,
+          nin);
+    free(copy);
+    free(compact);
+}
+
+enum { NA = 400, NB = 300, NC = 5 };
+static const uint32_t bad_a[] = {3, 17, 18, 250, 399};
+static const uint32_t bad_c[] = {0, 1, 2, 3, 4};
+
+static void check_two_level(const rt_scene *sc, rt_accel *acc, const char *what)
+{
+    CHECK(!acc->flat, "%s: two-level", what);
+    CHECK(acc->num_meshes == sc->num_meshes && acc->num_instances == sc->num_instances &&
+              acc->header.num_instances == sc->num_instances,
+          "%s: counts", what);
+    CHECK(acc->dropped_tris == 5 + NC, "%s: dropped %u", what, acc->dropped_tris);
+    CHECK(acc->num_tris == NA - 5 + NB && acc->header.num_tris == acc->num_tris, "%s: num_tris %u", what, acc->num_tris);
+    for (uint32_t mi = 0; mi < sc->num_meshes; ++mi) {
+        const rt_mesh *m = &sc->meshes[mi];
+        const rt_accel_mesh *am = &acc->meshes[mi];
+        check_mesh_tree(acc, mi, what);
+        const uint32_t *bad = mi == 0 ? bad_a : mi == 2 ? bad_c : NULL;
+        uint32_t nbad = mi == 1 ? 0 : 5;
+        /* prim ids: a permutation of the kept triangles, with their vertices and submesh */
+        unsigned char *seen = calloc(m->num_tris, 1);
+        int ok = am->tri_count == m->num_tris - nbad;
+        for (uint32_t k = 0; k < am->tri_count && ok; ++k) {
+            const RtTri *tri = &acc->tris[am->tri_offset + k];
+            ok &= tri->prim < m->num_tris && !seen[tri->prim] && !tri_is_bad(m, tri->prim, bad, nbad);
+            if (!ok)
+                break;
+            seen[tri->prim] = 1;
+            ok &= memcmp(tri->v0, m->positions + 9 * tri->prim, 3 * sizeof(float)) == 0 &&
+                  memcmp(tri->v1, m->positions + 9 * tri->prim + 3, 3 * sizeof(float)) == 0 &&
+                  memcmp(tri->v2, m->positions + 9 * tri->prim + 6, 3 * sizeof(float)) == 0;
+            ok &= tri->inst == RT_INVALID_ID && tri->submesh == m->tri_submesh[tri->prim];
+        }
+        CHECK(ok, "%s: mesh %u: RtTri prims are the kept triangles, once each, object space", what, mi);
+        free(seen);
+    }
+    for (uint32_t i = 0; i < sc->num_instances; ++i) {
+        const RtInstance *ri = &acc->instances[i];
+        const rt_instance *si = &sc->instances[i];
+        const rt_accel_mesh *am = &acc->meshes[si->mesh];
+        int ok = ri->node_offset == am->node_offset && ri->node_count == am->node_count &&
+                 ri->tri_offset == am->tri_offset && ri->mesh == si->mesh && ri->material_offset == si->material_offset;
+        for (int k = 0; k < 12; ++k)
+            ok &= ri->object_to_world[k] == (float)si->object_to_world[k] &&
+                  ri->world_to_object[k] == (float)si->world_to_object[k];
+        CHECK(ok, "%s: instance %u fields", what, i);
+    }
+    check_scene_tree(acc, sc, what);
+    RtKernelData kd = rt_accel_kernel_data(acc);
+    CHECK(kd.nodes == acc->nodes && kd.tris == acc->tris && kd.instances == acc->instances &&
+              kd.header.scene_node_offset == acc->header.scene_node_offset &&
+              kd.header.scene_node_count == acc->header.scene_node_count,
+          "%s: kernel data", what);
+}
+
+static void check_flat(const rt_scene *sc, rt_accel *acc, const char *what)
+{
+    CHECK(acc->flat, "%s: flat", what);
+    CHECK(acc->num_meshes == 1 && acc->num_instances == sc->num_instances + 1 &&
+              acc->header.num_instances == sc->num_instances,
+          "%s: counts", what);
+    const rt_accel_mesh *am = &acc->meshes[0];
+    check_mesh_tree(acc, 0, what);
+    /* (inst, prim): every kept instanced triangle once, in world space */
+    uint64_t expect = 0;
+    for (uint32_t i = 0; i < sc->num_instances; ++i) {
+        uint32_t mi = sc->instances[i].mesh;
+        expect += sc->meshes[mi].num_tris - (mi == 1 ? 0 : 5);
+    }
+    CHECK(am->tri_count == expect && acc->num_tris == expect, "%s: %u flat tris, expected %llu", what, am->tri_count,
+          (unsigned long long)expect);
+    unsigned char *seen = calloc(sc->num_instances * 512, 1);
+    int ok = 1;
+    for (uint32_t k = 0; k < acc->num_tris && ok; ++k) {
+        const RtTri *t = &acc->tris[k];
+        ok &= t->inst < sc->num_instances && t->prim < 512 && !seen[t->inst * 512 + t->prim];
+        if (!ok)
+            break;
+        seen[t->inst * 512 + t->prim] = 1;
+        const rt_instance *si = &sc->instances[t->inst];
+        const rt_mesh *m = &sc->meshes[si->mesh];
+        ok &= t->prim < m->num_tris && t->submesh == m->tri_submesh[t->prim];
+        const float *vs[3] = {t->v0, t->v1, t->v2};
+        for (int v = 0; v < 3 && ok; ++v) {
+            double w[3];
+            xform(si->object_to_world, m->positions + 9 * t->prim + 3 * v, w);
+            for (int a = 0; a < 3; ++a)
+                ok &= vs[v][a] == (float)w[a];
+        }
+    }
+    CHECK(ok, "%s: flat tris are the world-space (inst, prim) triangles once each", what);
+    free(seen);
+    const RtInstance *pi = &acc->instances[sc->num_instances];
+    CHECK(pi->flags == (RT_INST_FLAT | RT_INST_IDENTITY) && pi->node_offset == 0 && pi->node_count == am->node_count &&
+              pi->tri_offset == 0,
+          "%s: the pseudo-instance", what);
+    CHECK(acc->header.scene_node_count == 1 && acc->header.scene_node_offset == am->node_count &&
+              acc->nodes[acc->header.scene_node_offset].leaf == ((sc->num_instances << RT_LEAF_COUNT_BITS) | 1u) &&
+              acc->nodes[acc->header.scene_node_offset].skip == 1,
+          "%s: flat scene tree is one leaf on the pseudo-instance", what);
+}
+
+int main(void)
+{
+    rt_mesh meshes[3];
+    make_mesh(&meshes[0], NA, bad_a, 5, 3);
+    make_mesh(&meshes[1], NB, NULL, 0, 1);
+    make_mesh(&meshes[2], NC, bad_c, 5, 1);
+    rt_instance insts[5];
+    memset(insts, 0, sizeof insts);
+    insts[0].mesh = 0, set_identity(&insts[0]);
+    insts[1].mesh = 0, set_xform(&insts[1], 0.7, 2.5, 3, -1, 0.5);
+    insts[2].mesh = 1, set_xform(&insts[2], -1.3, 0.25, -2, 4, 1);
+    insts[3].mesh = 2, set_xform(&insts[3], 0.1, 1.0, 0, 0, 0);
+    insts[4].mesh = 1, set_xform(&insts[4], 2.0, 7.0, 10, 10, -10);
+    for (uint32_t i = 0; i < 5; ++i)
+        insts[i].material_offset = 3 * i;
+    rt_scene sc;
+    memset(&sc, 0, sizeof sc);
+    sc.source = "hand-made";
+    sc.meshes = meshes;
+    sc.num_meshes = 3;
+    sc.instances = insts;
+    sc.num_instances = 5;
+
+    for (int b = 0; b < 2; ++b) {
+        char what[64];
+        rt_accel_desc d = {{(rt_builder)b, 0, 0}, RT_FLATTEN_AUTO};
+        rt_accel *acc = NULL;
+        snprintf(what, sizeof what, "two-level %s", rt_builder_name((rt_builder)b));
+        REQUIRE(rt_accel_build(&sc, &d, &acc) == RT_OK, "%s: %s", what, rt_last_error());
+        CHECK(acc->instances[0].flags == RT_INST_IDENTITY && acc->instances[1].flags == 0, "%s: identity flags", what);
+        check_two_level(&sc, acc, what);
+        /* move an instance: only the scene tree changes */
+        size_t pool = acc->header.scene_node_offset;
+        RtNode *before = malloc(pool * sizeof *before);
+        memcpy(before, acc->nodes, pool * sizeof *before);
+        set_xform(&insts[2], 0.4, 3.0, 20, 0, 0);
+        REQUIRE(rt_accel_rebuild_scene(acc, &sc, &d) == RT_OK, "%s: rebuild: %s", what, rt_last_error());
+        CHECK(acc->header.scene_node_offset == pool && memcmp(before, acc->nodes, pool * sizeof *before) == 0,
+              "%s: the pool is untouched by a scene rebuild", what);
+        check_two_level(&sc, acc, what);
+        free(before);
+        set_xform(&insts[2], -1.3, 0.25, -2, 4, 1);
+        rt_accel_release(acc);
+
+        d.flatten = RT_FLATTEN_ON;
+        snprintf(what, sizeof what, "flat %s", rt_builder_name((rt_builder)b));
+        REQUIRE(rt_accel_build(&sc, &d, &acc) == RT_OK, "%s: %s", what, rt_last_error());
+        check_flat(&sc, acc, what);
+        CHECK(acc->dropped_tris == 2 * 5 + 5, "%s: dropped %u instanced triangles", what, acc->dropped_tris);
+        REQUIRE(rt_accel_rebuild_scene(acc, &sc, &d) == RT_OK, "%s: rebuild: %s", what, rt_last_error());
+        check_flat(&sc, acc, what);
+        rt_accel_release(acc);
+    }
+
+    /* AUTO picks one level only when each mesh is used once with the identity */
+    {
+        rt_instance two[2];
+        memset(two, 0, sizeof two);
+        two[0].mesh = 0, set_identity(&two[0]);
+        two[1].mesh = 1, set_identity(&two[1]);
+        rt_scene s2 = sc;
+        s2.instances = two;
+        s2.num_instances = 2;
+        s2.num_meshes = 2;
+        rt_accel_desc d = {{RT_BUILDER_BINNED, 0, 0}, RT_FLATTEN_AUTO};
+        rt_accel *acc;
+        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        check_flat(&s2, acc, "auto identity");
+        CHECK(acc->dropped_tris == 5, "auto: dropped");
+        rt_accel_release(acc);
+        d.flatten = RT_FLATTEN_OFF;
+        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "off: %s", rt_last_error());
+        CHECK(!acc->flat, "OFF keeps two levels");
+        rt_accel_release(acc);
+        d.flatten = RT_FLATTEN_AUTO;
+        two[1].object_to_world[3] = 1.0; /* a translation */
+        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        CHECK(!acc->flat, "AUTO: a non-identity transform keeps two levels");
+        rt_accel_release(acc);
+        two[1].object_to_world[3] = 0.0;
+        two[1].mesh = 0; /* mesh 0 twice, mesh 1 unused */
+        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        CHECK(!acc->flat, "AUTO: a mesh used twice keeps two levels");
+        rt_accel_release(acc);
+        s2.num_instances = 1; /* mesh 1 unused */
+        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        CHECK(!acc->flat, "AUTO: an unused mesh keeps two levels");
+        rt_accel_release(acc);
+    }
+
+    /* an empty scene, and bad input */
+    {
+        rt_scene e;
+        memset(&e, 0, sizeof e);
+        e.source = "empty";
+        rt_accel_desc d = {{RT_BUILDER_BINNED, 0, 0}, RT_FLATTEN_OFF};
+        rt_accel *acc;
+        REQUIRE(rt_accel_build(&e, &d, &acc) == RT_OK, "empty: %s", rt_last_error());
+        CHECK(acc->num_nodes == 0 && acc->header.scene_node_count == 0 && acc->num_tris == 0, "empty accel");
+        rt_accel_release(acc);
+        meshes[1].indices[7] = meshes[1].num_vertices;
+        CHECK(rt_accel_build(&sc, &d, &acc) == RT_ERR_INPUT && acc == NULL && strstr(rt_last_error(), "hand-made"),
+              "an index out of range is refused: %s", rt_last_error());
+        meshes[1].indices[7] = 7;
+        insts[4].mesh = 9;
+        CHECK(rt_accel_build(&sc, &d, &acc) == RT_ERR_INPUT, "a bad mesh id is refused");
+        insts[4].mesh = 1;
+        insts[4].object_to_world[0] = NAN;
+        CHECK(rt_accel_build(&sc, &d, &acc) == RT_ERR_INPUT, "a non-finite transform is refused");
+    }
+    for (int m = 0; m < 3; ++m)
+        free_mesh(&meshes[m]);
+    return rt_test_finish("test_accel");
+}
