@@ -266,7 +266,6 @@ static rt_status rt_accel_pool(rt_accel *a, const rt_scene *scene, const rt_buil
                                                 : rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %llu triangles",
                                                           (unsigned long long)total);
     for (uint32_t mi = 0; mi < scene->num_meshes && st == RT_OK; ++mi) {
-        double t0 = rt_now_us();
         const rt_mesh *m = &scene->meshes[mi];
         p.count = 0;
         for (uint32_t t = 0; t < m->num_tris; ++t) {
@@ -284,8 +283,10 @@ static rt_status rt_accel_pool(rt_accel *a, const rt_scene *scene, const rt_buil
             break;
         RtNode *nodes = NULL;
         uint32_t nn = 0, *order = NULL;
+        double t0 = rt_now_us();
         st = rt_accel_tree(&p, desc, &nodes, &nn, &order);
         rt_accel_mesh *am = &a->meshes[mi];
+        am->build_us = rt_now_us() - t0;
         am->node_offset = a->num_nodes;
         am->node_count = nn;
         am->tri_offset = a->num_tris;
@@ -305,7 +306,6 @@ static rt_status rt_accel_pool(rt_accel *a, const rt_scene *scene, const rt_buil
                 tri->inst = RT_INVALID_ID;
                 tri->submesh = m->tri_submesh ? m->tri_submesh[prim] : 0u;
             }
-            am->build_us = rt_now_us() - t0;
             rt_bvh_eval(nodes, nn, &am->stats);
         }
         free(nodes);
@@ -334,7 +334,6 @@ static rt_status rt_accel_flat(rt_accel *a, const rt_scene *scene, const rt_buil
     rt_status st = a->meshes && a->tris && world && src
                        ? rt_prims_alloc(&p, (uint32_t)total)
                        : rt_fail(RT_ERR_RUNTIME, "accel: out of memory for %llu triangles", (unsigned long long)total);
-    double t0 = rt_now_us();
     for (uint32_t i = 0; i < scene->num_instances && st == RT_OK; ++i) {
         const rt_instance *inst = &scene->instances[i];
         int identity = rt_is_identity(inst->object_to_world);
@@ -361,8 +360,10 @@ static rt_status rt_accel_flat(rt_accel *a, const rt_scene *scene, const rt_buil
     }
     RtNode *nodes = NULL;
     uint32_t nn = 0, *order = NULL;
+    double t0 = rt_now_us();
     if (st == RT_OK)
         st = rt_accel_tree(&p, desc, &nodes, &nn, &order);
+    double build_us = rt_now_us() - t0;
     if (st == RT_OK)
         st = rt_accel_append_nodes(a, nodes, nn);
     if (st == RT_OK) {
@@ -383,7 +384,7 @@ static rt_status rt_accel_flat(rt_accel *a, const rt_scene *scene, const rt_buil
         am->node_count = nn;
         am->tri_offset = 0;
         am->tri_count = p.count;
-        am->build_us = rt_now_us() - t0;
+        am->build_us = build_us;
         rt_bvh_eval(nodes, nn, &am->stats);
     }
     free(nodes);

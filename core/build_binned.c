@@ -17,11 +17,21 @@
 #include <stdlib.h>
 #include <math.h>
 
-/* The defaults, measured with experiments/bin_granularity.sh (one thread, this 2-core box; build
- * time and SAH relative to naive where naive ran):
- * RT_BIN_BITS_DEFAULT / RT_BIN_CAP_DEFAULT: see the numbers below. */
-#define RT_BIN_BITS_DEFAULT 15u
-#define RT_BIN_CAP_DEFAULT 64u
+/* The defaults, measured with experiments/bin_granularity.sh --grid --runs 3 (one thread on the
+ * 2-core development box; median build + rope time, SAH of the tree; bits 9..24 x cap 8..256):
+ *                   bits 15 cap 64       bits 18 cap 32       bits 21 cap 32       bits 24 cap 32
+ *   dragon_res2 202k 105 ms SAH 60.02     103 ms SAH 58.29     109 ms SAH 57.97     108 ms SAH 57.83
+ *   macross    103k   13 ms SAH 60.16      10 ms SAH 58.46      10 ms SAH 57.57      10 ms SAH 57.32
+ *   helmet      15k  1.3 ms SAH 60.51     1.4 ms SAH 60.12     1.5 ms SAH 60.05     1.5 ms SAH 60.05
+ *   random      1M   523 ms SAH 433.9     686 ms SAH 415.4     667 ms SAH 413.0     635 ms SAH 412.9
+ * Time hardly depends on the parameters (sorting, allocation and rope linking dominate; page
+ * faults are a third of it here), while SAH falls as bins get finer: the exhaustive greedy
+ * pairing makes worse trees over large sets than the Morton hierarchy does (naive itself is
+ * the worst, see the report table), and it saturates by 21 bits. Coarse bins (9-12 bits) cost
+ * 10-70% in SAH. bin_cap matters only for crowded cells at 21 bits; 32 bounds a bin's pairing
+ * cost (cap^2/2 distance tests) and loses nothing measurable against larger caps. */
+#define RT_BIN_BITS_DEFAULT 21u
+#define RT_BIN_CAP_DEFAULT 32u
 
 uint32_t rt_binned_default_bits(void) { return RT_BIN_BITS_DEFAULT; }
 uint32_t rt_binned_default_cap(void) { return RT_BIN_CAP_DEFAULT; }

@@ -5,8 +5,8 @@
  * SAH: (C_trav * sum of inner-node areas + C_isect * sum of leaf area * primitive count) / area
  * of the root, with RT_SAH_C_TRAV = RT_SAH_C_ISECT = 1 (rt_bvh.h): the expected number of box
  * and primitive tests per ray that hits the root box, for uniformly distributed rays. When the
- * root box has zero area (all primitives on one point or one axis-parallel segment... any flat
- * box) every node counts as hit, so the cost becomes the plain count. */
+ * root box has zero area (every primitive on one point or one axis-parallel segment) every node
+ * counts as hit, so the cost becomes the plain count. */
 #include "rt_bvh.h"
 #include <stdlib.h>
 #include <string.h>

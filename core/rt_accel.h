@@ -32,7 +32,8 @@ typedef struct rt_accel {
     RtTri *tris;
     uint32_t num_tris;
     RtInstance *instances;    /* by instance id; in flat mode one more: the flat pseudo-instance */
-    uint32_t num_instances;
+    uint32_t num_instances;   /* entries in instances (flat mode: real + 1); header.num_instances
+                                 counts the real ones */
     RtSceneHeader header;
     int flat;
     rt_accel_mesh *meshes;    /* per rt_mesh (flat mode: one, the world-space tree) */

@@ -73,7 +73,9 @@ void rt_bvh_eval(const RtNode *nodes, uint32_t num_nodes, rt_bvh_stats *stats);
 
 /* Check a roped tree: every primitive exactly once, child bounds inside parent bounds, skip
  * pointers equal to a recursive traversal's. Returns 0 if valid, else records the first problem
- * with rt_fail and returns nonzero. num_prims: the size of the leaf range space. */
+ * with rt_fail and returns nonzero. num_prims: the size of the leaf range space. leaf_order NULL
+ * means leaf slot s holds primitive s; prim_bmin/prim_bmax (3 per primitive) NULL skips the check
+ * that each leaf box holds its primitives' boxes. */
 int rt_bvh_validate(const RtNode *nodes, uint32_t num_nodes, uint32_t num_prims,
                     const float *prim_bmin, const float *prim_bmax, const uint32_t *leaf_order);
 

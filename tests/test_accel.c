@@ -218,6 +218,8 @@ static void check_two_level(const rt_scene *sc, rt_accel *acc, const char *what)
         CHECK(ok, "%s: instance %u fields", what, i);
     }
     check_scene_tree(acc, sc, what);
+    CHECK(acc->meshes[0].build_us > 0 && acc->mesh_build_us >= acc->meshes[0].build_us && acc->scene_build_us > 0,
+          "%s: build times", what);
     RtKernelData kd = rt_accel_kernel_data(acc);
     CHECK(kd.nodes == acc->nodes && kd.tris == acc->tris && kd.instances == acc->instances &&
               kd.header.scene_node_offset == acc->header.scene_node_offset &&

@@ -16,7 +16,9 @@
  *       skip == the tree's node count, so the loop is Pseudocode 1's "while i < size".
  *       A hit inner node continues at i + 1 (its left child); a leaf's skip is always i + 1.
  * leaf  0 for an inner node; for a leaf (first << RT_LEAF_COUNT_BITS) | count, count >= 1:
- *       a range of triangles (mesh trees) or of instances (the scene tree). */
+ *       a range of triangles (mesh trees: first is relative to the instance's tri_offset) or of
+ *       instances (the scene tree). The scene tree's leaves always have count 1 and first = the
+ *       instance id (an index into the instances array; in flat mode the pseudo-instance). */
 #define RT_LEAF_COUNT_BITS 4u
 #define RT_LEAF_COUNT_MASK 15u
 #define RT_LEAF_MAX_COUNT 15u
