@@ -1,0 +1,10 @@
+# The GLSL side of the kernels: tests/test_glsl_kernels.c wraps every core/kernels/*.h in a
+# compute shader and runs glslangValidator on the expanded text. The validator comes from Debian's
+# glslang-tools (tools/setup.sh); without it the test fails and says so, it is never skipped.
+find_program(RT_GLSLANG_VALIDATOR glslangValidator)
+if(NOT RT_GLSLANG_VALIDATOR)
+  set(RT_GLSLANG_VALIDATOR "")
+endif()
+if(TARGET test_glsl_kernels)
+  target_compile_definitions(test_glsl_kernels PRIVATE RT_GLSLANG="${RT_GLSLANG_VALIDATOR}")
+endif()
