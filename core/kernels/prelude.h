@@ -79,10 +79,10 @@ static inline float rt_as_float(uint u) { float f; memcpy(&f, &u, 4); return f; 
 /* ------------------------------------------------------------------- shared, written once */
 /* min/max/abs are spelled out so NaN and signed-zero behaviour is the same in both languages
  * (GLSL's min() and C's fminf() disagree on NaN). */
-RT_FN RT_PRECISE float rt_minf(float a, float b) { return a < b ? a : b; }
-RT_FN RT_PRECISE float rt_maxf(float a, float b) { return a > b ? a : b; }
+RT_FN float rt_minf(float a, float b) { return a < b ? a : b; }
+RT_FN float rt_maxf(float a, float b) { return a > b ? a : b; }
 RT_FN float rt_absf(float a) { return rt_as_float(rt_as_uint(a) & 0x7FFFFFFFu); }
-RT_FN RT_PRECISE float rt_clampf(float x, float lo, float hi) { return rt_minf(rt_maxf(x, lo), hi); }
+RT_FN float rt_clampf(float x, float lo, float hi) { return rt_minf(rt_maxf(x, lo), hi); }
 RT_FN uint rt_minu(uint a, uint b) { return a < b ? a : b; }
 RT_FN uint rt_maxu(uint a, uint b) { return a > b ? a : b; }
 RT_FN int rt_mini(int a, int b) { return a < b ? a : b; }
@@ -103,24 +103,26 @@ RT_FN float rt_xorsignf(float x, float sgn)
 #define RT_INF_BITS 0x7F800000u
 RT_FN float rt_inf(void) { return rt_as_float(RT_INF_BITS); }
 
-RT_FN RT_PRECISE vec3 v3_add(vec3 a, vec3 b) { return make_vec3(a.x + b.x, a.y + b.y, a.z + b.z); }
-RT_FN RT_PRECISE vec3 v3_sub(vec3 a, vec3 b) { return make_vec3(a.x - b.x, a.y - b.y, a.z - b.z); }
-RT_FN RT_PRECISE vec3 v3_mul(vec3 a, vec3 b) { return make_vec3(a.x * b.x, a.y * b.y, a.z * b.z); }
-RT_FN RT_PRECISE vec3 v3_scale(vec3 a, float s) { return make_vec3(a.x * s, a.y * s, a.z * s); }
-RT_FN RT_PRECISE vec3 v3_neg(vec3 a) { return make_vec3(-a.x, -a.y, -a.z); }
-RT_FN RT_PRECISE vec3 v3_min(vec3 a, vec3 b) { return make_vec3(rt_minf(a.x, b.x), rt_minf(a.y, b.y), rt_minf(a.z, b.z)); }
-RT_FN RT_PRECISE vec3 v3_max(vec3 a, vec3 b) { return make_vec3(rt_maxf(a.x, b.x), rt_maxf(a.y, b.y), rt_maxf(a.z, b.z)); }
-RT_FN RT_PRECISE vec3 v3_abs(vec3 a) { return make_vec3(rt_absf(a.x), rt_absf(a.y), rt_absf(a.z)); }
+RT_FN vec3 v3_add(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x + b.x, a.y + b.y, a.z + b.z); return r; }
+RT_FN vec3 v3_sub(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x - b.x, a.y - b.y, a.z - b.z); return r; }
+RT_FN vec3 v3_mul(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x * b.x, a.y * b.y, a.z * b.z); return r; }
+RT_FN vec3 v3_scale(vec3 a, float s) { RT_PRECISE vec3 r = make_vec3(a.x * s, a.y * s, a.z * s); return r; }
+RT_FN vec3 v3_neg(vec3 a) { return make_vec3(-a.x, -a.y, -a.z); }
+RT_FN vec3 v3_min(vec3 a, vec3 b) { return make_vec3(rt_minf(a.x, b.x), rt_minf(a.y, b.y), rt_minf(a.z, b.z)); }
+RT_FN vec3 v3_max(vec3 a, vec3 b) { return make_vec3(rt_maxf(a.x, b.x), rt_maxf(a.y, b.y), rt_maxf(a.z, b.z)); }
+RT_FN vec3 v3_abs(vec3 a) { return make_vec3(rt_absf(a.x), rt_absf(a.y), rt_absf(a.z)); }
 /* Products are summed left to right with every intermediate rounded: precise stops the GLSL
- * compiler from fusing them into fma, -ffp-contract=off does the same for C. */
-RT_FN RT_PRECISE float v3_dot(vec3 a, vec3 b)
+ * compiler from fusing them into fma, -ffp-contract=off does the same for C.
+ * precise qualifies variables only: Mesa rejects it on a function's return type ("return type
+ * has qualifiers"), so arithmetic is assigned to a precise local before it is returned. */
+RT_FN float v3_dot(vec3 a, vec3 b)
 {
     RT_PRECISE float ab = a.x * b.x;
     RT_PRECISE float s = ab + a.y * b.y;
     RT_PRECISE float r = s + a.z * b.z;
     return r;
 }
-RT_FN RT_PRECISE vec3 v3_cross(vec3 a, vec3 b)
+RT_FN vec3 v3_cross(vec3 a, vec3 b)
 {
     RT_PRECISE float x = a.y * b.z - a.z * b.y;
     RT_PRECISE float y = a.z * b.x - a.x * b.z;
@@ -128,7 +130,7 @@ RT_FN RT_PRECISE vec3 v3_cross(vec3 a, vec3 b)
     return make_vec3(x, y, z);
 }
 RT_FN float v3_get(vec3 v, uint i) { return i == 0u ? v.x : (i == 1u ? v.y : v.z); }
-RT_FN RT_PRECISE float v3_max_comp(vec3 v) { return rt_maxf(v.x, rt_maxf(v.y, v.z)); }
-RT_FN RT_PRECISE vec3 v3_from_array(float a0, float a1, float a2) { return make_vec3(a0, a1, a2); }
+RT_FN float v3_max_comp(vec3 v) { return rt_maxf(v.x, rt_maxf(v.y, v.z)); }
+RT_FN vec3 v3_from_array(float a0, float a1, float a2) { return make_vec3(a0, a1, a2); }
 
 #endif
