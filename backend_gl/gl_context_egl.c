@@ -209,7 +209,17 @@ rt_status rt_gl_egl_open(const rt_gl_desc *desc, rt_gl_provider *out)
     char why[256];
     int found = 0;
 
-    if (platform_base && egl_has(client, "EGL_EXT_platform_device") && L->QueryDevicesEXT) {
+    int want_devices = desc->egl_device != RT_GL_EGL_SURFACELESS;
+    int want_surfaceless = desc->egl_device < 0;
+    if (!platform_base) {
+        snprintf(tried, sizeof tried, "no EGL_EXT_platform_base in the client extensions");
+        want_devices = want_surfaceless = 0;
+    }
+    if (want_devices && !(egl_has(client, "EGL_EXT_platform_device") && L->QueryDevicesEXT)) {
+        egl_append(tried, sizeof tried, "device platform", "no EGL_EXT_platform_device");
+        want_devices = 0;
+    }
+    if (want_devices) {
         EGLDeviceEXT devices[32];
         EGLint num = 0;
         if (!L->QueryDevicesEXT(32, devices, &num))
@@ -219,6 +229,8 @@ rt_status rt_gl_egl_open(const rt_gl_desc *desc, rt_gl_provider *out)
             free(e);
             return st;
         }
+        if (num == 0)
+            egl_append(tried, sizeof tried, "device platform", "no devices");
         /* Two sweeps: hardware devices, then Mesa's software device. */
         for (int sweep = 0; sweep < 2 && !found; ++sweep)
             for (EGLint i = 0; i < num && !found; ++i) {
@@ -229,21 +241,23 @@ rt_status rt_gl_egl_open(const rt_gl_desc *desc, rt_gl_provider *out)
                 EGLDisplay dpy = L->GetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], NULL);
                 char what[64];
                 snprintf(what, sizeof what, "device %d (%s)", (int)i, software ? "software" : "hardware");
-                if (egl_try_display(e, dpy, desc, why, sizeof why)) {
-                    const char *drm = egl_has(dexts, "EGL_EXT_device_drm")
-                                          ? L->QueryDeviceStringEXT(devices[i], EGL_DRM_DEVICE_FILE_EXT) : NULL;
-                    snprintf(out->detail, sizeof out->detail, "EGL %s (%s), device %d of %d, %s%s%s",
-                             L->QueryString(e->dpy, EGL_VERSION), L->QueryString(e->dpy, EGL_VENDOR), (int)i,
-                             (int)num, software ? "software" : "hardware", drm ? ", " : "", drm ? drm : "");
-                    found = 1;
-                } else {
+                if (!egl_try_display(e, dpy, desc, why, sizeof why)) {
                     egl_append(tried, sizeof tried, what, why);
+                    continue;
                 }
+                const char *drm = egl_has(dexts, "EGL_EXT_device_drm")
+                                      ? L->QueryDeviceStringEXT(devices[i], EGL_DRM_DEVICE_FILE_EXT) : NULL;
+                snprintf(out->detail, sizeof out->detail, "EGL %s (%s), device %d of %d, %s%s%s",
+                         L->QueryString(e->dpy, EGL_VERSION), L->QueryString(e->dpy, EGL_VENDOR), (int)i, (int)num,
+                         software ? "software" : "hardware", drm ? ", " : "", drm ? drm : "");
+                found = 1;
             }
-        if (num == 0)
-            egl_append(tried, sizeof tried, "device platform", "no devices");
     }
-    if (!found && desc->egl_device < 0 && platform_base && egl_has(client, "EGL_MESA_platform_surfaceless")) {
+    if (!found && want_surfaceless && !egl_has(client, "EGL_MESA_platform_surfaceless")) {
+        egl_append(tried, sizeof tried, "surfaceless", "no EGL_MESA_platform_surfaceless");
+        want_surfaceless = 0;
+    }
+    if (!found && want_surfaceless) {
         EGLDisplay dpy = L->GetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
         if (egl_try_display(e, dpy, desc, why, sizeof why)) {
             snprintf(out->detail, sizeof out->detail, "EGL %s (%s), surfaceless platform",
@@ -254,8 +268,6 @@ rt_status rt_gl_egl_open(const rt_gl_desc *desc, rt_gl_provider *out)
         }
     }
     if (!found) {
-        if (!tried[0])
-            snprintf(tried, sizeof tried, "client extensions lack EGL_EXT_platform_device and EGL_MESA_platform_surfaceless");
         st = rt_fail(RT_ERR_RUNTIME, "GL: no headless EGL context from %s: %s", L->libname, tried);
         free(e);
         return st;

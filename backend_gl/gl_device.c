@@ -9,7 +9,7 @@ void rt_gl_desc_init(rt_gl_desc *desc)
     desc->platform = RT_GL_AUTO;
     desc->major = 4;
     desc->minor = 5;
-    desc->egl_device = -1;
+    desc->egl_device = RT_GL_EGL_ANY;
 }
 
 rt_status rt_gl_platform_parse(const char *name, rt_gl_platform *out)

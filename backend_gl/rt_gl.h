@@ -27,12 +27,16 @@ typedef enum rt_gl_platform {
     RT_GL_EGL
 } rt_gl_platform;
 
+#define RT_GL_EGL_ANY (-1)
+#define RT_GL_EGL_SURFACELESS (-2)
+
 typedef struct rt_gl_desc {
     rt_gl_platform platform;
     int major, minor;        /* requested core profile; default 4.5 (Mesa refuses 4.6 core) */
     const char *library;     /* NULL: libOSMesa.so.8 or libEGL.so.1; else this dlopen name */
-    int egl_device;          /* -1 (default): hardware devices, then software, then surfaceless;
-                                >= 0: only this EGL device index */
+    int egl_device;          /* RT_GL_EGL_ANY (default): hardware devices, then software, then
+                                surfaceless; RT_GL_EGL_SURFACELESS: only Mesa's surfaceless
+                                platform; >= 0: only this EGL device index */
     const char *source_root; /* shader sources; NULL: $RT_SOURCE_ROOT, else the build's tree */
 } rt_gl_desc;
 

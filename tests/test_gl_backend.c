@@ -366,8 +366,27 @@ static void selftest(rt_gl *gl)
     CHECK(rt_gl_check(gl, "the self-test") == RT_OK, "%s", rt_last_error());
 }
 
+/* EGL under the given device selection; 0 if it did not initialise (reason printed). */
+static rt_gl *open_egl(int device, const char *label)
+{
+    rt_gl_desc desc;
+    rt_gl_desc_init(&desc);
+    desc.platform = RT_GL_EGL;
+    desc.egl_device = device;
+    rt_gl *gl = NULL;
+    if (rt_gl_create(&desc, &gl) != RT_OK) {
+        printf("== EGL (%s) skipped: %s\n", label, rt_last_error());
+        return NULL;
+    }
+    printf("== EGL (%s)\n", label);
+    return gl;
+}
+
 int main(void)
 {
+    /* RT_GL_PLATFORM=egl (the GPU machine, which has no OSMesa): EGL only, and required. */
+    const char *env = getenv("RT_GL_PLATFORM");
+    int egl_only = env && !strcmp(env, "egl");
     fill_scene();
     rt_gl_desc desc;
     rt_gl *gl = NULL;
@@ -381,7 +400,6 @@ int main(void)
               "missing library: %d %s", st, rt_last_error());
         printf("missing library (%s) -> %s\n", rt_gl_platform_name((rt_gl_platform)p), rt_last_error());
     }
-
     rt_gl_desc_init(&desc);
     setenv("RT_GL_PLATFORM", "vulkan", 1);
     rt_status st = rt_gl_create(&desc, &gl);
@@ -391,29 +409,40 @@ int main(void)
     CHECK(rt_gl_platform_parse("egl", &plat) == RT_OK && plat == RT_GL_EGL, "parse egl");
     CHECK(rt_gl_platform_parse("gles", &plat) == RT_ERR_INPUT, "parse gles");
 
+    if (egl_only) {
+        /* chosen through the environment variable, as the CLI's default will be */
+        setenv("RT_GL_PLATFORM", "egl", 1);
+        st = rt_gl_create(&desc, &gl);
+        REQUIRE(st == RT_OK, "EGL: %s", rt_last_error());
+        CHECK(rt_gl_get_info(gl)->platform == RT_GL_EGL, "platform");
+        printf("== EGL\n");
+        selftest(gl);
+        rt_gl_release(gl);
+        return rt_test_finish("test_gl_backend");
+    }
+
     /* The default: OSMesa, chosen through the environment variable as the CLI will. */
     setenv("RT_GL_PLATFORM", "osmesa", 1);
     rt_gl *osmesa = NULL;
     st = rt_gl_create(&desc, &osmesa);
     REQUIRE(st == RT_OK, "OSMesa: %s", rt_last_error());
     CHECK(rt_gl_get_info(osmesa)->platform == RT_GL_OSMESA, "platform");
+    unsetenv("RT_GL_PLATFORM");
     printf("== OSMesa\n");
     selftest(osmesa);
-    unsetenv("RT_GL_PLATFORM");
 
-    rt_gl_desc_init(&desc);
-    desc.platform = RT_GL_EGL;
-    rt_gl *egl = NULL;
-    st = rt_gl_create(&desc, &egl);
-    if (st != RT_OK) {
-        printf("== EGL skipped: %s\n", rt_last_error());
-    } else {
-        printf("== EGL\n");
+    rt_gl *egl = open_egl(RT_GL_EGL_ANY, "device platform first");
+    if (egl) {
         selftest(egl);
         /* Back to the OSMesa context, still alive: the table must follow the switch. */
         printf("== OSMesa again, after EGL\n");
         CHECK(rt_gl_make_current(osmesa) == RT_OK, "%s", rt_last_error());
         selftest(osmesa);
+        rt_gl_release(egl);
+    }
+    egl = open_egl(RT_GL_EGL_SURFACELESS, "surfaceless platform");
+    if (egl) {
+        selftest(egl);
         rt_gl_release(egl);
     }
     rt_gl_release(osmesa);
