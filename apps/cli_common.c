@@ -1,0 +1,433 @@
+/* cli_common.c - shared pieces of the ropetrace subcommands (see rt_cli.h). */
+#include "rt_cli.h"
+#include "io/rt_io.h"
+#include <errno.h>
+#include <limits.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+void rt_cli_opts_init(rt_cli_opts *o, const char *cmd)
+{
+    memset(o, 0, sizeof *o);
+    o->cmd = cmd;
+    o->threads = rt_cli_default_threads();
+    o->accel.build.builder = RT_BUILDER_BINNED;
+    o->accel.flatten = RT_FLATTEN_AUTO;
+}
+
+int rt_cli_default_threads(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : (n > 256 ? 256 : (int)n);
+}
+
+double rt_cli_now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+int rt_cli_usage(const char *cmd, const char *fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (cmd)
+        fprintf(stderr, "ropetrace: %s: %s (see 'ropetrace help %s')\n", cmd, msg, cmd);
+    else
+        fprintf(stderr, "ropetrace: %s (see 'ropetrace --help')\n", msg);
+    return RT_EXIT_USAGE;
+}
+
+int rt_cli_exit_code(rt_status st)
+{
+    return st == RT_OK ? RT_EXIT_OK : (st == RT_ERR_INPUT ? RT_EXIT_USAGE : RT_EXIT_RUNTIME);
+}
+
+int rt_cli_fail(rt_status st)
+{
+    const char *msg = rt_last_error();
+    fprintf(stderr, "ropetrace: %s\n", msg && *msg ? msg : "failed (no message recorded)");
+    return rt_cli_exit_code(st == RT_OK ? RT_ERR_RUNTIME : st);
+}
+
+int rt_cli_parse_uint(const char *cmd, const char *what, const char *s, unsigned long lo,
+                      unsigned long hi, unsigned long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    if (!s || !*s || *s == '-' || *s == '+') {
+        rt_cli_usage(cmd, "%s: '%s' is not a non-negative integer", what, s ? s : "");
+        return -1;
+    }
+    unsigned long v = strtoul(s, &end, 10);
+    if (errno || *end) {
+        rt_cli_usage(cmd, "%s: '%s' is not a non-negative integer", what, s);
+        return -1;
+    }
+    if (v < lo || v > hi) {
+        rt_cli_usage(cmd, "%s: %lu is outside [%lu, %lu]", what, v, lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int rt_cli_parse_size(const char *cmd, const char *s, int *w, int *h)
+{
+    char buf[64];
+    const char *x = strchr(s, 'x');
+    if (!x || (size_t)(x - s) >= sizeof buf) {
+        rt_cli_usage(cmd, "--size: '%s' is not WxH", s);
+        return -1;
+    }
+    memcpy(buf, s, (size_t)(x - s));
+    buf[x - s] = '\0';
+    unsigned long a, b;
+    if (rt_cli_parse_uint(cmd, "--size width", buf, 1, 16384, &a) ||
+        rt_cli_parse_uint(cmd, "--size height", x + 1, 1, 16384, &b))
+        return -1;
+    *w = (int)a;
+    *h = (int)b;
+    return 0;
+}
+
+int rt_cli_common_option(rt_cli_opts *o, int c, const char *arg)
+{
+    unsigned long v;
+    switch (c) {
+    case RT_OPT_HELP:
+        o->help = 1;
+        return 1;
+    case RT_OPT_QUIET:
+        o->quiet = 1;
+        return 1;
+    case RT_OPT_THREADS:
+        if (rt_cli_parse_uint(o->cmd, "--threads", arg, 1, 256, &v))
+            return -1;
+        o->threads = (int)v;
+        return 1;
+    case RT_OPT_BUILDER:
+        if (strcmp(arg, "naive") == 0)
+            o->accel.build.builder = RT_BUILDER_NAIVE;
+        else if (strcmp(arg, "binned") == 0)
+            o->accel.build.builder = RT_BUILDER_BINNED;
+        else {
+            rt_cli_usage(o->cmd, "--builder: '%s' is neither naive nor binned", arg);
+            return -1;
+        }
+        return 1;
+    case RT_OPT_BIN_BITS:
+        if (rt_cli_parse_uint(o->cmd, "--bin-bits", arg, 0, RT_MORTON_BITS, &v))
+            return -1;
+        o->accel.build.bin_bits = (uint32_t)v;
+        return 1;
+    case RT_OPT_BIN_CAP:
+        if (rt_cli_parse_uint(o->cmd, "--bin-cap", arg, 0, UINT32_MAX, &v))
+            return -1;
+        o->accel.build.bin_cap = (uint32_t)v;
+        return 1;
+    case RT_OPT_FLATTEN:
+        o->accel.flatten = RT_FLATTEN_ON;
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+int rt_cli_bad_option(const rt_cli_opts *o, int c, char **argv)
+{
+    const char *arg = optind > 0 ? argv[optind - 1] : "?";
+    if (c == ':')
+        return rt_cli_usage(o->cmd, "option '%s' needs a value", arg);
+    return rt_cli_usage(o->cmd, "unknown option '%s'", arg);
+}
+
+rt_status rt_cli_load_scene(const char *path, int quiet, rt_scene **out)
+{
+    rt_set_quiet(quiet);
+    *out = NULL;
+    rt_clear_error();
+    return rt_scene_load(path, out);
+}
+
+/* ------------------------------------------------------------------------------------ JSON */
+void rt_json_printf(rt_json *j, const char *fmt, ...)
+{
+    if (j->oom)
+        return;
+    for (;;) {
+        size_t room = j->cap - j->len;
+        va_list ap;
+        va_start(ap, fmt);
+        int n = vsnprintf(j->buf ? j->buf + j->len : NULL, j->buf ? room : 0, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            j->oom = 1;
+            return;
+        }
+        if (j->buf && (size_t)n < room) {
+            j->len += (size_t)n;
+            return;
+        }
+        size_t cap = j->cap ? j->cap : 256;
+        while (cap < j->len + (size_t)n + 1)
+            cap *= 2;
+        char *b = realloc(j->buf, cap);
+        if (!b) {
+            j->oom = 1;
+            return;
+        }
+        j->buf = b;
+        j->cap = cap;
+    }
+}
+
+void rt_json_string(rt_json *j, const char *s)
+{
+    rt_json_printf(j, "\"");
+    for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; ++p) {
+        if (*p == '"' || *p == '\\')
+            rt_json_printf(j, "\\%c", *p);
+        else if (*p < 0x20)
+            rt_json_printf(j, "\\u%04x", *p);
+        else
+            rt_json_printf(j, "%c", *p);
+    }
+    rt_json_printf(j, "\"");
+}
+
+void rt_json_free(rt_json *j)
+{
+    free(j->buf);
+    memset(j, 0, sizeof *j);
+}
+
+const char *rt_cli_cpu_model(void)
+{
+    static char model[256];
+    if (model[0])
+        return model;
+    snprintf(model, sizeof model, "unknown");
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (!f)
+        return model;
+    char line[512];
+    while (fgets(line, sizeof line, f)) {
+        if (strncmp(line, "model name", 10) != 0)
+            continue;
+        const char *c = strchr(line, ':');
+        if (!c)
+            continue;
+        ++c;
+        while (*c == ' ' || *c == '\t')
+            ++c;
+        snprintf(model, sizeof model, "%s", c);
+        model[strcspn(model, "\r\n")] = '\0';
+        break;
+    }
+    fclose(f);
+    return model;
+}
+
+#ifndef RT_VERSION
+#define RT_VERSION "unknown"
+#endif
+#ifndef RT_GIT_COMMIT
+#define RT_GIT_COMMIT "unknown"
+#endif
+
+void rt_json_run_record(rt_json *j, const char *command, int threads, const char *config_json)
+{
+    rt_json_printf(j, "\"run\": {\"program\": \"ropetrace\", \"version\": ");
+    rt_json_string(j, RT_VERSION);
+    rt_json_printf(j, ", \"commit\": ");
+    rt_json_string(j, RT_GIT_COMMIT);
+    rt_json_printf(j, ", \"command\": ");
+    rt_json_string(j, command);
+    rt_json_printf(j, ", \"cpu\": ");
+    rt_json_string(j, rt_cli_cpu_model());
+    rt_json_printf(j, ", \"cpus_online\": %d, \"threads\": %d, \"configuration\": %s}",
+                   rt_cli_default_threads(), threads, config_json ? config_json : "{}");
+}
+
+/* ---------------------------------------------------------------------------- atomic files */
+static char *rt_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+rt_status rt_atomic_open(rt_atomic_file *af, const char *path)
+{
+    memset(af, 0, sizeof *af);
+    size_t n = strlen(path);
+    af->path = rt_strdup(path);
+    af->tmp = malloc(n + 16);
+    if (!af->path || !af->tmp) {
+        rt_atomic_abort(af);
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory", path);
+    }
+    /* same directory as the target, so rename() cannot cross file systems */
+    snprintf(af->tmp, n + 16, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(af->tmp);
+    if (fd < 0) {
+        rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: cannot create a temporary file: %s", path,
+                               strerror(errno));
+        free(af->tmp);
+        af->tmp = NULL;
+        rt_atomic_abort(af);
+        return st;
+    }
+    fchmod(fd, 0644);
+    af->f = fdopen(fd, "wb");
+    if (!af->f) {
+        close(fd);
+        rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: %s", path, strerror(errno));
+        rt_atomic_abort(af);
+        return st;
+    }
+    return RT_OK;
+}
+
+rt_status rt_atomic_commit(rt_atomic_file *af)
+{
+    int bad = ferror(af->f);
+    int err = errno;
+    if (fclose(af->f) != 0 && !bad) {
+        bad = 1;
+        err = errno;
+    }
+    af->f = NULL;
+    if (bad) {
+        rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", af->path, strerror(err));
+        rt_atomic_abort(af);
+        return st;
+    }
+    if (rename(af->tmp, af->path) != 0) {
+        rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: cannot rename the temporary file into place: %s",
+                               af->path, strerror(errno));
+        rt_atomic_abort(af);
+        return st;
+    }
+    free(af->tmp);
+    free(af->path);
+    memset(af, 0, sizeof *af);
+    return RT_OK;
+}
+
+void rt_atomic_abort(rt_atomic_file *af)
+{
+    if (af->f)
+        fclose(af->f);
+    if (af->tmp)
+        unlink(af->tmp);
+    free(af->tmp);
+    free(af->path);
+    memset(af, 0, sizeof *af);
+}
+
+rt_status rt_write_file_atomic(const char *path, const void *data, size_t size)
+{
+    rt_atomic_file af;
+    rt_status st = rt_atomic_open(&af, path);
+    if (st)
+        return st;
+    if (size && fwrite(data, 1, size, af.f) != size) {
+        st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", path, strerror(errno));
+        rt_atomic_abort(&af);
+        return st;
+    }
+    return rt_atomic_commit(&af);
+}
+
+/* ------------------------------------------------------------------------- binary records */
+void rt_store_u32le(unsigned char *p, uint32_t u)
+{
+    p[0] = (unsigned char)u;
+    p[1] = (unsigned char)(u >> 8);
+    p[2] = (unsigned char)(u >> 16);
+    p[3] = (unsigned char)(u >> 24);
+}
+
+void rt_store_f32le(unsigned char *p, float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    rt_store_u32le(p, u);
+}
+
+float rt_load_f32le(const unsigned char *p)
+{
+    uint32_t u = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+    float f;
+    memcpy(&f, &u, 4);
+    return f;
+}
+
+/* ------------------------------------------------------------------------------- threading */
+typedef struct rt_pfor {
+    size_t n, chunk;
+    atomic_size_t next;
+    rt_range_fn fn;
+    void *arg;
+} rt_pfor;
+
+typedef struct rt_pfor_worker {
+    rt_pfor *job;
+    int id;
+} rt_pfor_worker;
+
+static void *rt_pfor_main(void *p)
+{
+    rt_pfor_worker *w = p;
+    rt_pfor *job = w->job;
+    for (;;) {
+        size_t b = atomic_fetch_add(&job->next, job->chunk);
+        if (b >= job->n)
+            break;
+        size_t e = b + job->chunk < job->n ? b + job->chunk : job->n;
+        job->fn(job->arg, b, e, w->id);
+    }
+    return NULL;
+}
+
+rt_status rt_parallel_for(size_t n, size_t chunk, int threads, rt_range_fn fn, void *arg)
+{
+    rt_pfor job;
+    job.n = n;
+    job.chunk = chunk ? chunk : 1;
+    atomic_init(&job.next, 0);
+    job.fn = fn;
+    job.arg = arg;
+    if (threads < 1)
+        threads = 1;
+    pthread_t tid[256];
+    rt_pfor_worker w[256];
+    int started = 0;
+    for (int i = 1; i < threads && i < 256; ++i) {
+        w[i].job = &job;
+        w[i].id = i;
+        if (pthread_create(&tid[i], NULL, rt_pfor_main, &w[i]) != 0)
+            break;
+        started = i;
+    }
+    w[0].job = &job;
+    w[0].id = 0;
+    rt_pfor_main(&w[0]); /* the calling thread works too; failed starts just mean fewer workers */
+    for (int i = 1; i <= started; ++i)
+        pthread_join(tid[i], NULL);
+    return RT_OK;
+}

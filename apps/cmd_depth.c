@@ -1,0 +1,202 @@
+/* cmd_depth.c - `ropetrace depth`: ray-casts the scene's camera into a depth image or, with
+ * --heatmap, an image of the nodes each pixel's ray visited. The main job until the renderer
+ * exists. */
+#define RT_TRAVERSE_STATS 1 /* the heat map reads the traversal's node counter */
+#include "rt_cli.h"
+#include "core/kernels/traverse.h"
+#ifdef RT_HAVE_OIIO
+#include "io/rt_image.h"
+#endif
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { OPT_OUT = 'o', OPT_SIZE = RT_OPT_FIRST_LOCAL, OPT_HEATMAP };
+
+void rt_help_depth(FILE *out)
+{
+    fprintf(out,
+            "usage: ropetrace depth SCENE [--size WxH] [--heatmap] -o OUT.png\n\n"
+            "Casts one ray per pixel centre from the scene's camera (a pinhole: the first glTF\n"
+            "camera, else the default framing of the scene bounds; the aspect ratio is the image's\n"
+            "when the camera has none) and writes an 8-bit grey PNG: the hit's distance along the\n"
+            "camera axis mapped linearly from the nearest hit (white) to the farthest (dark grey),\n"
+            "misses black. With --heatmap the image shows the nodes visited per ray instead\n"
+            "(black = 0 to white = the image's maximum, through red and yellow).\n\n"
+            "options:\n"
+            "  -o, --output OUT  the image (format from the extension; temporary file, then renamed)\n"
+            "  --size WxH        image size (default 640x480)\n"
+            "  --heatmap         nodes visited per pixel instead of depth\n" RT_CLI_ACCEL_HELP
+                RT_CLI_COMMON_HELP);
+}
+
+typedef struct depth_job {
+    RtKernelData kd;
+    int w, h;
+    double org[3], fwd[3], right[3], up[3]; /* right and up scaled to the image plane at distance 1 */
+    float *depth;                             /* camera-axis distance, +inf for a miss */
+    uint32_t *nodes;
+} depth_job;
+
+static void trace_rows(void *arg, size_t b, size_t e, int worker)
+{
+    depth_job *j = arg;
+    (void)worker;
+    for (size_t y = b; y < e; ++y)
+        for (int x = 0; x < j->w; ++x) {
+            double sx = 2.0 * (x + 0.5) / j->w - 1.0, sy = 1.0 - 2.0 * ((double)y + 0.5) / j->h;
+            double d[3];
+            for (int k = 0; k < 3; ++k)
+                d[k] = j->fwd[k] + sx * j->right[k] + sy * j->up[k];
+            RtTraceStats st = {0, 0, 0};
+            RtRay ray = rt_make_ray(make_vec3((float)j->org[0], (float)j->org[1], (float)j->org[2]),
+                                    make_vec3((float)d[0], (float)d[1], (float)d[2]), 0.0f, INFINITY);
+            RtHit hit = rt_trace_closest(&j->kd, ray, &st);
+            size_t i = y * (size_t)j->w + (size_t)x;
+            /* fwd is unit and d = fwd + in-plane offsets, so t is the distance along the axis */
+            j->depth[i] = hit.prim == RT_INVALID_ID ? INFINITY : hit.t;
+            j->nodes[i] = st.nodes;
+        }
+}
+
+/* black -> red -> yellow -> white */
+static void heat(double s, uint8_t *rgb)
+{
+    double r = s * 3.0, g = s * 3.0 - 1.0, b = s * 3.0 - 2.0;
+    rgb[0] = (uint8_t)lrint(255.0 * fmin(fmax(r, 0.0), 1.0));
+    rgb[1] = (uint8_t)lrint(255.0 * fmin(fmax(g, 0.0), 1.0));
+    rgb[2] = (uint8_t)lrint(255.0 * fmin(fmax(b, 0.0), 1.0));
+}
+
+static void camera_basis(const rt_camera *cam, int w, int h, depth_job *j)
+{
+    double aspect = cam->aspect > 0.0 ? cam->aspect : (double)w / h;
+    double th = tan(0.5 * cam->yfov);
+    const double *f = cam->forward, *u = cam->up;
+    double r[3] = {f[1] * u[2] - f[2] * u[1], f[2] * u[0] - f[0] * u[2], f[0] * u[1] - f[1] * u[0]};
+    for (int k = 0; k < 3; ++k) {
+        j->org[k] = cam->position[k];
+        j->fwd[k] = f[k];
+        j->right[k] = r[k] * th * aspect;
+        j->up[k] = u[k] * th;
+    }
+}
+
+int rt_cmd_depth(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        RT_CLI_COMMON_OPTIONS, RT_CLI_ACCEL_OPTIONS,
+        {"output", required_argument, 0, OPT_OUT},
+        {"size", required_argument, 0, OPT_SIZE},
+        {"heatmap", no_argument, 0, OPT_HEATMAP},
+        {0, 0, 0, 0}};
+    rt_cli_opts o;
+    rt_cli_opts_init(&o, "depth");
+    const char *outp = NULL;
+    int w = 640, h = 480, heatmap = 0, c;
+    while ((c = getopt_long(argc, argv, ":ho:", longopts, NULL)) != -1) {
+        int r = rt_cli_common_option(&o, c, optarg);
+        if (r < 0)
+            return RT_EXIT_USAGE;
+        if (r > 0)
+            continue;
+        switch (c) {
+        case OPT_OUT: outp = optarg; break;
+        case OPT_SIZE:
+            if (rt_cli_parse_size("depth", optarg, &w, &h))
+                return RT_EXIT_USAGE;
+            break;
+        case OPT_HEATMAP: heatmap = 1; break;
+        default: return rt_cli_bad_option(&o, c, argv);
+        }
+    }
+    if (o.help) {
+        rt_help_depth(stdout);
+        return RT_EXIT_OK;
+    }
+    if (optind != argc - 1)
+        return rt_cli_usage("depth", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    if (!outp)
+        return rt_cli_usage("depth", "-o OUT.png is required");
+#ifndef RT_HAVE_OIIO
+    rt_fail(RT_ERR_RUNTIME, "%s: this build has no image output (RT_WITH_OIIO=OFF)", outp);
+    return rt_cli_fail(RT_ERR_RUNTIME);
+#else
+    rt_scene *scene = NULL;
+    rt_status st = rt_cli_load_scene(argv[optind], o.quiet, &scene);
+    if (st)
+        return rt_cli_fail(st);
+    int rc = RT_EXIT_OK;
+    rt_accel *accel = NULL;
+    depth_job job;
+    memset(&job, 0, sizeof job);
+    size_t npix = (size_t)w * (size_t)h;
+    job.depth = malloc(npix * sizeof *job.depth);
+    job.nodes = malloc(npix * sizeof *job.nodes);
+    uint8_t *img = malloc(npix * 3);
+    if (!job.depth || !job.nodes || !img) {
+        rt_fail(RT_ERR_RUNTIME, "%s: out of memory for a %dx%d image", outp, w, h);
+        rc = rt_cli_fail(RT_ERR_RUNTIME);
+        goto done;
+    }
+    o.accel.build = rt_build_desc_defaults(o.accel.build);
+    st = rt_accel_build(scene, &o.accel, &accel);
+    if (st) {
+        rc = rt_cli_fail(st);
+        goto done;
+    }
+    job.kd = rt_accel_kernel_data(accel);
+    job.w = w;
+    job.h = h;
+    camera_basis(&scene->camera, w, h, &job);
+    double t0 = rt_cli_now_us();
+    rt_parallel_for((size_t)h, 4, o.threads, trace_rows, &job);
+    double t1 = rt_cli_now_us();
+
+    float tnear = INFINITY, tfar = -INFINITY;
+    uint32_t nmax = 0;
+    uint64_t nsum = 0, hits = 0;
+    for (size_t i = 0; i < npix; ++i) {
+        if (isfinite(job.depth[i])) {
+            tnear = fminf(tnear, job.depth[i]);
+            tfar = fmaxf(tfar, job.depth[i]);
+            ++hits;
+        }
+        nmax = job.nodes[i] > nmax ? job.nodes[i] : nmax;
+        nsum += job.nodes[i];
+    }
+    int channels = heatmap ? 3 : 1;
+    for (size_t i = 0; i < npix; ++i) {
+        if (heatmap) {
+            heat(nmax ? (double)job.nodes[i] / nmax : 0.0, img + 3 * i);
+        } else if (!isfinite(job.depth[i])) {
+            img[i] = 0;
+        } else {
+            double s = tfar > tnear ? (job.depth[i] - tnear) / (double)(tfar - tnear) : 0.0;
+            img[i] = (uint8_t)lrint(255.0 - 191.0 * s); /* 255 nearest .. 64 farthest */
+        }
+    }
+    st = rt_image_write_u8(outp, img, w, h, channels);
+    if (st) {
+        rc = rt_cli_fail(st);
+        goto done;
+    }
+    if (!o.quiet) {
+        printf("%s: %dx%d %s, %s camera, %.1f%% of pixels hit", outp, w, h,
+               heatmap ? "nodes-visited heat map" : "depth",
+               scene->camera.from_file ? "glTF" : "default", 100.0 * (double)hits / (double)npix);
+        if (hits)
+            printf(", depth %.4g .. %.4g", tnear, tfar);
+        printf(", %.1f nodes/ray (max %u), %.1f ms on %d threads (%s)\n", (double)nsum / (double)npix,
+               nmax, (t1 - t0) * 1e-3, o.threads, accel->flat ? "single-level" : "two-level");
+    }
+done:
+    free(job.depth);
+    free(job.nodes);
+    free(img);
+    if (accel)
+        rt_accel_release(accel);
+    rt_scene_release(scene);
+    return rc;
+#endif
+}

@@ -1,0 +1,322 @@
+/* cmd_rays.c - `ropetrace rays`: batch ray queries from a binary file, answered by the roped
+ * traversal (cpu) or by Embree (the oracle). */
+#define RT_TRAVERSE_STATS 1 /* --stats reports nodes visited; the counters cost little */
+#include "rt_cli.h"
+#include "core/kernels/traverse.h"
+#ifdef RT_HAVE_EMBREE
+#include "rt_embree.h"
+#endif
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST };
+
+#define RAY_BYTES 32u
+#define HIT_BYTES 20u
+
+void rt_help_rays(FILE *out)
+{
+    fprintf(out,
+            "usage: ropetrace rays SCENE --rays IN --hits OUT [options]\n\n"
+            "Answers ray queries. IN holds little-endian float32 records\n"
+            "  ox oy oz dx dy dz tmin tmax   (32 bytes a ray)\n"
+            "Directions need not be normalised; t is in units of the given direction; [tmin, tmax]\n"
+            "is closed. A file whose size is not a multiple of 32, or a record with tmin > tmax, a\n"
+            "NaN bound, a non-finite origin or direction or a zero direction is refused (exit 2).\n"
+            "OUT gets per ray float32 t, u, v, uint32 prim, uint32 inst (20 bytes; u, v in Embree's\n"
+            "convention p = (1-u-v)*v0 + u*v1 + v*v2); a miss is t = +inf, prim = inst = 0xFFFFFFFF.\n"
+            "With --any-hit, t = 0 marks an occluded ray (u = v = 0, prim = inst = 0xFFFFFFFF) and\n"
+            "a free ray is written as a miss.\n\n"
+            "options:\n"
+            "  --rays IN         ray records\n"
+            "  --hits OUT        hit records (written to a temporary file, then renamed)\n"
+            "  --backend B       cpu (the roped traversal, default) | embree (the oracle%s)\n"
+            "  --robust          embree: RTC_SCENE_FLAG_ROBUST\n"
+            "  --any-hit         occlusion queries instead of closest hit\n"
+            "  --stats           print rays/s and (cpu) nodes visited per ray\n" RT_CLI_ACCEL_HELP
+                RT_CLI_COMMON_HELP,
+#ifdef RT_HAVE_EMBREE
+            ""
+#else
+            "; not in this build"
+#endif
+    );
+}
+
+/* Read and check the ray file; the message names the file and the first bad record. */
+static rt_status load_rays(const char *path, RtRay **out, size_t *count)
+{
+    *out = NULL;
+    *count = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return rt_fail(errno == ENOENT || errno == EACCES || errno == EISDIR ? RT_ERR_INPUT : RT_ERR_RUNTIME,
+                       "%s: cannot open: %s", path, strerror(errno));
+    if (fseek(f, 0, SEEK_END) != 0) {
+        fclose(f);
+        return rt_fail(RT_ERR_INPUT, "%s: not a seekable file", path);
+    }
+    long size = ftell(f);
+    rewind(f);
+    if (size < 0) {
+        fclose(f);
+        return rt_fail(RT_ERR_INPUT, "%s: not a regular file", path);
+    }
+    if (size % RAY_BYTES) {
+        fclose(f);
+        return rt_fail(RT_ERR_INPUT, "%s: size %ld is not a multiple of %u (record %ld is truncated)",
+                       path, size, RAY_BYTES, size / RAY_BYTES);
+    }
+    size_t n = (size_t)size / RAY_BYTES;
+    unsigned char *raw = malloc(n ? (size_t)size : 1);
+    RtRay *rays = malloc((n ? n : 1) * sizeof *rays);
+    if (!raw || !rays) {
+        fclose(f);
+        free(raw);
+        free(rays);
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory for %zu rays", path, n);
+    }
+    if (fread(raw, 1, (size_t)size, f) != (size_t)size) {
+        fclose(f);
+        free(raw);
+        free(rays);
+        return rt_fail(RT_ERR_RUNTIME, "%s: read failed", path);
+    }
+    fclose(f);
+    for (size_t i = 0; i < n; ++i) {
+        float v[8];
+        for (int k = 0; k < 8; ++k)
+            v[k] = rt_load_f32le(raw + i * RAY_BYTES + 4 * (size_t)k);
+        const char *bad = NULL;
+        for (int k = 0; k < 3; ++k)
+            if (!isfinite(v[k]))
+                bad = "non-finite origin";
+        for (int k = 3; k < 6; ++k)
+            if (!isfinite(v[k]))
+                bad = "non-finite direction";
+        if (!bad && v[3] == 0.0f && v[4] == 0.0f && v[5] == 0.0f)
+            bad = "zero direction";
+        if (!bad && (isnan(v[6]) || isnan(v[7])))
+            bad = "NaN tmin or tmax";
+        if (!bad && v[6] > v[7])
+            bad = "tmin > tmax";
+        if (bad) {
+            free(raw);
+            free(rays);
+            return rt_fail(RT_ERR_INPUT, "%s: record %zu: %s (origin %g %g %g, direction %g %g %g, tmin %g, tmax %g)",
+                           path, i, bad, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]);
+        }
+        rays[i] = rt_make_ray(make_vec3(v[0], v[1], v[2]), make_vec3(v[3], v[4], v[5]), v[6], v[7]);
+    }
+    free(raw);
+    *out = rays;
+    *count = n;
+    return RT_OK;
+}
+
+typedef struct rays_job {
+    const RtRay *rays;
+    RtHit *hits;
+    int any;
+    RtKernelData kd;
+#ifdef RT_HAVE_EMBREE
+    const rt_embree *embree;
+#endif
+    uint64_t nodes[256];
+} rays_job;
+
+static RtHit occluded_hit(bool occluded)
+{
+    RtHit h;
+    h.t = occluded ? 0.0f : INFINITY;
+    h.u = h.v = 0.0f;
+    h.prim = h.inst = RT_INVALID_ID;
+    return h;
+}
+
+static void trace_cpu(void *arg, size_t b, size_t e, int worker)
+{
+    rays_job *job = arg;
+    RtTraceStats st = {0, 0, 0};
+    for (size_t i = b; i < e; ++i) {
+        if (job->any)
+            job->hits[i] = occluded_hit(rt_trace_any(&job->kd, job->rays[i], &st));
+        else
+            job->hits[i] = rt_trace_closest(&job->kd, job->rays[i], &st);
+    }
+    job->nodes[worker] += st.nodes;
+}
+
+#ifdef RT_HAVE_EMBREE
+static void trace_embree(void *arg, size_t b, size_t e, int worker)
+{
+    rays_job *job = arg;
+    (void)worker;
+    for (size_t i = b; i < e; ++i)
+        job->hits[i] = job->any ? occluded_hit(rt_embree_any(job->embree, job->rays[i]))
+                                : rt_embree_closest(job->embree, job->rays[i]);
+}
+#endif
+
+static rt_status write_hits(const char *path, const RtHit *hits, size_t n)
+{
+    rt_atomic_file af;
+    rt_status st = rt_atomic_open(&af, path);
+    if (st)
+        return st;
+    unsigned char buf[HIT_BYTES * 1024];
+    for (size_t i = 0; i < n;) {
+        size_t k = 0;
+        for (; k < 1024 && i < n; ++k, ++i) {
+            unsigned char *p = buf + k * HIT_BYTES;
+            rt_store_f32le(p, hits[i].t);
+            rt_store_f32le(p + 4, hits[i].u);
+            rt_store_f32le(p + 8, hits[i].v);
+            rt_store_u32le(p + 12, hits[i].prim);
+            rt_store_u32le(p + 16, hits[i].inst);
+        }
+        if (fwrite(buf, HIT_BYTES, k, af.f) != k) {
+            st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", path, strerror(errno));
+            rt_atomic_abort(&af);
+            return st;
+        }
+    }
+    return rt_atomic_commit(&af);
+}
+
+int rt_cmd_rays(int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        RT_CLI_COMMON_OPTIONS, RT_CLI_ACCEL_OPTIONS,
+        {"rays", required_argument, 0, OPT_RAYS},
+        {"hits", required_argument, 0, OPT_HITS},
+        {"backend", required_argument, 0, OPT_BACKEND},
+        {"any-hit", no_argument, 0, OPT_ANY},
+        {"stats", no_argument, 0, OPT_STATS},
+        {"robust", no_argument, 0, OPT_ROBUST},
+        {0, 0, 0, 0}};
+    rt_cli_opts o;
+    rt_cli_opts_init(&o, "rays");
+    const char *in = NULL, *outp = NULL;
+    int embree = 0, any = 0, stats = 0, robust = 0, c;
+    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
+        int r = rt_cli_common_option(&o, c, optarg);
+        if (r < 0)
+            return RT_EXIT_USAGE;
+        if (r > 0)
+            continue;
+        switch (c) {
+        case OPT_RAYS: in = optarg; break;
+        case OPT_HITS: outp = optarg; break;
+        case OPT_BACKEND:
+            if (strcmp(optarg, "cpu") == 0)
+                embree = 0;
+            else if (strcmp(optarg, "embree") == 0)
+                embree = 1;
+            else
+                return rt_cli_usage("rays", "--backend: '%s' is neither cpu nor embree", optarg);
+            break;
+        case OPT_ANY: any = 1; break;
+        case OPT_STATS: stats = 1; break;
+        case OPT_ROBUST: robust = 1; break;
+        default: return rt_cli_bad_option(&o, c, argv);
+        }
+    }
+    if (o.help) {
+        rt_help_rays(stdout);
+        return RT_EXIT_OK;
+    }
+    if (optind != argc - 1)
+        return rt_cli_usage("rays", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    if (!in || !outp)
+        return rt_cli_usage("rays", "both --rays IN and --hits OUT are required");
+#ifndef RT_HAVE_EMBREE
+    if (embree) {
+        rt_fail(RT_ERR_INPUT, "rays: --backend embree: this build has no Embree (RT_WITH_EMBREE=OFF)");
+        return rt_cli_fail(RT_ERR_INPUT);
+    }
+#endif
+    const char *path = argv[optind];
+    RtRay *rays = NULL;
+    size_t n = 0;
+    rt_status st = load_rays(in, &rays, &n);
+    if (st)
+        return rt_cli_fail(st);
+    rt_scene *scene = NULL;
+    st = rt_cli_load_scene(path, o.quiet, &scene);
+    if (st) {
+        free(rays);
+        return rt_cli_fail(st);
+    }
+    int rc = RT_EXIT_OK;
+    rt_accel *accel = NULL;
+    RtHit *hits = malloc((n ? n : 1) * sizeof *hits);
+    rays_job *job = calloc(1, sizeof *job);
+    if (!hits || !job) {
+        rt_fail(RT_ERR_RUNTIME, "%s: out of memory for %zu hits", outp, n);
+        rc = rt_cli_fail(RT_ERR_RUNTIME);
+        goto done;
+    }
+    job->rays = rays;
+    job->hits = hits;
+    job->any = any;
+    double t0 = 0.0, t1 = 0.0;
+    (void)robust; /* only Embree has a robust mode */
+    if (embree) {
+#ifdef RT_HAVE_EMBREE
+        rt_embree *e = NULL;
+        st = rt_embree_create(scene, robust, o.threads, &e);
+        if (st) {
+            rc = rt_cli_fail(st);
+            goto done;
+        }
+        job->embree = e;
+        t0 = rt_cli_now_us();
+        rt_parallel_for(n, 4096, o.threads, trace_embree, job);
+        t1 = rt_cli_now_us();
+        rt_embree_release(e);
+#endif
+    } else {
+        o.accel.build = rt_build_desc_defaults(o.accel.build);
+        st = rt_accel_build(scene, &o.accel, &accel);
+        if (st) {
+            rc = rt_cli_fail(st);
+            goto done;
+        }
+        job->kd = rt_accel_kernel_data(accel);
+        t0 = rt_cli_now_us();
+        rt_parallel_for(n, 4096, o.threads, trace_cpu, job);
+        t1 = rt_cli_now_us();
+    }
+    st = write_hits(outp, hits, n);
+    if (st) {
+        rc = rt_cli_fail(st);
+        goto done;
+    }
+    if (stats) {
+        size_t nhit = 0;
+        for (size_t i = 0; i < n; ++i)
+            nhit += any ? hits[i].t == 0.0f : hits[i].prim != RT_INVALID_ID;
+        uint64_t nodes = 0;
+        for (int w = 0; w < 256; ++w)
+            nodes += job->nodes[w];
+        double sec = (t1 - t0) * 1e-6;
+        printf("rays %zu, %s %zu, backend %s, threads %d, %.3f ms, %.3f Mrays/s", n,
+               any ? "occluded" : "hits", nhit, embree ? "embree" : "cpu", o.threads, sec * 1e3,
+               sec > 0.0 ? (double)n / sec * 1e-6 : 0.0);
+        if (!embree)
+            printf(", %.2f nodes/ray (%s)", n ? (double)nodes / (double)n : 0.0,
+                   accel->flat ? "single-level" : "two-level");
+        printf("\n");
+    }
+done:
+    free(job);
+    free(hits);
+    free(rays);
+    if (accel)
+        rt_accel_release(accel);
+    rt_scene_release(scene);
+    return rc;
+}
