@@ -33,12 +33,13 @@ if(TARGET ropetrace)
   add_test(NAME cli_triangles_no_output COMMAND ${RT_EXPECT} 2 ${RT_EXE} triangles builtin:cornell)
 
   find_program(RT_PYTHON3 NAMES python3 PATHS /usr/bin REQUIRED)
-  foreach(check rays badrays bvhjson depth)
+  set(RT_CLI_CHECKS rays badrays bvhjson)
+  if(RT_WITH_OIIO)
+    list(APPEND RT_CLI_CHECKS depth) # depth needs image output
+  endif()
+  foreach(check ${RT_CLI_CHECKS})
     add_test(NAME cli_check_${check}
              COMMAND ${RT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli_check.py ${RT_EXE}
                      ${CMAKE_BINARY_DIR}/cli_check/${check} ${check})
   endforeach()
-  if(NOT RT_WITH_OIIO)
-    set_tests_properties(cli_check_depth PROPERTIES WILL_FAIL ON) # no image output: exit 1
-  endif()
 endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian 12 machine:
-#   bash tools/setup.sh demo   install what is missing, build, render the built-in scene
+#   bash tools/setup.sh demo   install what is missing, build, BVH figures + depth image of builtin:cornell
 #   bash tools/setup.sh test   install what is missing, build (warnings are errors), run ctest
 set -euo pipefail
 mode=${1:-demo}
@@ -28,7 +28,8 @@ case "$mode" in
     cmake --preset release >/dev/null
     cmake --build --preset release -j "$jobs"
     mkdir -p out
-    ./build/release/ropetrace demo -o out/
+    ./build/release/ropetrace bvh builtin:cornell
+    ./build/release/ropetrace depth builtin:cornell -o out/cornell_depth.png
     ;;
   test)
     cmake --preset ci >/dev/null
