@@ -72,6 +72,14 @@ int rt_cmd_triangles(int argc, char **argv)
         for (uint32_t t = 0; t < m->num_tris; ++t) {
             unsigned char rec[36];
             for (int k = 0; k < 3; ++k)
+                if (m->indices[3 * (size_t)t + k] >= m->num_vertices) {
+                    st = rt_fail(RT_ERR_INPUT, "%s: mesh %u triangle %u: vertex index %u out of %u vertices",
+                                 scene->source, in->mesh, t, m->indices[3 * (size_t)t + k], m->num_vertices);
+                    rt_atomic_abort(&af);
+                    rt_scene_release(scene);
+                    return rt_cli_fail(st);
+                }
+            for (int k = 0; k < 3; ++k)
                 xform(in->object_to_world, &m->positions[3 * (size_t)m->indices[3 * (size_t)t + k]], rec + 12 * k);
             if (fwrite(rec, sizeof rec, 1, af.f) != 1) {
                 st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", outp, strerror(errno));

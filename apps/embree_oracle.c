@@ -85,8 +85,16 @@ rt_status rt_embree_create(const rt_scene *scene, int robust, int threads, rt_em
         }
         for (size_t i = 0; i < 3 * (size_t)mesh->num_vertices; ++i)
             v[i] = mesh->positions[i];
-        for (size_t i = 0; i < 3 * (size_t)mesh->num_tris; ++i)
+        for (size_t i = 0; i < 3 * (size_t)mesh->num_tris; ++i) {
+            if (mesh->indices[i] >= mesh->num_vertices) {
+                rtcReleaseGeometry(g);
+                rtcReleaseScene(s);
+                rt_embree_release(e);
+                return rt_fail(RT_ERR_INPUT, "%s: mesh %u triangle %zu: vertex index %u out of %u vertices",
+                               scene->source, m, i / 3, mesh->indices[i], mesh->num_vertices);
+            }
             idx[i] = mesh->indices[i];
+        }
         rtcCommitGeometry(g);
         rtcAttachGeometryByID(s, g, 0);
         rtcReleaseGeometry(g);
