@@ -286,11 +286,10 @@ rt_status rt_atomic_open(rt_atomic_file *af, const char *path)
     if (fd < 0) {
         rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: cannot create a temporary file: %s", path,
                                strerror(errno));
-        free(af->tmp);
-        af->tmp = NULL;
         rt_atomic_abort(af);
         return st;
     }
+    af->created = 1;
     fchmod(fd, 0644);
     af->f = fdopen(fd, "wb");
     if (!af->f) {
@@ -332,7 +331,7 @@ void rt_atomic_abort(rt_atomic_file *af)
 {
     if (af->f)
         fclose(af->f);
-    if (af->tmp)
+    if (af->created)
         unlink(af->tmp);
     free(af->tmp);
     free(af->path);

@@ -113,6 +113,7 @@ typedef struct rt_atomic_file {
     FILE *f;
     char *path;
     char *tmp;
+    int created; /* tmp exists on disk */
 } rt_atomic_file;
 rt_status rt_atomic_open(rt_atomic_file *af, const char *path);
 rt_status rt_atomic_commit(rt_atomic_file *af);

@@ -5,11 +5,11 @@
 #ifndef RT_IMAGE_H
 #define RT_IMAGE_H
 #include <stdint.h>
-#include "core/rt_error.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+#include "core/rt_error.h" /* a C header without its own extern "C" */
 
 /* pixels: width * height * channels bytes, rows top to bottom; channels 1 (grey), 3 or 4. */
 rt_status rt_image_write_u8(const char *path, const uint8_t *pixels, int width, int height,

@@ -13,7 +13,9 @@
  *   tie        different triangles at equal t within the tolerance
  *   graze      the deciding candidate lies within float slack of an edge: barycentric within
  *              max(1e-6, 32 eps32 * the conditioning of that barycentric) of 0, or t at the
- *              interval's ends - both answers are defensible in float32
+ *              interval's ends, or our t off float64's by more than the tolerance but within
+ *              the tolerance times 1/|cos| of a grazing ray (t is ill-conditioned there) -
+ *              both answers are defensible in float32
  *   oracle     float64 says ours is right and Embree is not (counted, allowed)
  *   unexplained anything else: must be zero. Each one prints the ray and both answers.
  * rt_trace_any must also agree with rt_trace_closest's hit/miss on every ray. */
@@ -244,6 +246,7 @@ typedef struct cand {
     int where;       /* C_* */
     double t, bmin;  /* t in units of the world direction; the smallest barycentric */
     double slack;    /* barycentric slack */
+    double t_slack;  /* t slack: the t tolerance times the conditioning 1/|cos| of a grazing ray */
 } cand;
 
 static double len3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
@@ -269,7 +272,7 @@ static double t_tol(const rt_scene *s, RtRay r, double t, uint32_t inst)
 
 static cand eval64(const rt_scene *s, RtRay r, uint32_t inst, uint32_t prim)
 {
-    cand c = {C_OUTSIDE, INFINITY, -INFINITY, 0.0};
+    cand c = {C_OUTSIDE, INFINITY, -INFINITY, 0.0, 0.0};
     if (inst >= s->num_instances)
         return c;
     const rt_instance *in = &s->instances[inst];
@@ -313,6 +316,8 @@ static cand eval64(const rt_scene *s, RtRay r, uint32_t inst, uint32_t prim)
     double emax = fmax(len3(e1), fmax(len3(e2), len3((double[3]){v[2][0] - v[1][0], v[2][1] - v[1][1], v[2][2] - v[1][2]})));
     c.slack = fmax(1e-6, 32.0 * 0x1.0p-24 * mag * len3(d) * emax / fabs(det));
     double tt = t_tol(s, r, c.t, inst);
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    c.t_slack = tt * fmax(1.0, len3(d) * len3(n) / fabs(det));
     int t_in = c.t >= (double)r.tmin - tt && c.t <= (double)r.tmax + tt;
     int t_clear = c.t > (double)r.tmin + tt && c.t < (double)r.tmax - tt;
     if (!t_in || c.bmin < -c.slack)
@@ -332,20 +337,23 @@ enum { V_AGREE, V_TIE, V_GRAZE, V_ORACLE, V_UNEXPLAINED };
 
 static int is_hit(RtHit h) { return h.prim != RT_INVALID_ID; }
 
-/* Is our own hit consistent with float64? (the triangle is hit there, at our t) */
+/* Is our own hit consistent with float64 (the triangle is hit there, at our t)? 0: no, 1: yes,
+ * 2: only within the slack of a grazing ray (t is ill-conditioned there: a graze). */
 static int ours_consistent(const rt_scene *s, RtRay r, RtHit h, cand co)
 {
     if (co.where == C_OUTSIDE)
         return 0;
     if (co.where == C_EDGE && !isfinite(co.t))
         return 1; /* edge-on triangle: t is undefined in float64 too */
-    return fabs((double)h.t - co.t) <= t_tol(s, r, co.t, h.inst);
+    double dt = fabs((double)h.t - co.t);
+    return dt <= t_tol(s, r, co.t, h.inst) ? 1 : (dt <= co.t_slack ? 2 : 0);
 }
 
 static int verdict(const rt_scene *s, RtRay r, RtHit h, RtHit e, cand *co, cand *ce)
 {
     int hh = is_hit(h), eh = is_hit(e);
-    co->where = ce->where = -1;
+    const cand none = {-1, 0.0, 0.0, 0.0, 0.0}; /* where < 0: not evaluated */
+    *co = *ce = none;
     if (!hh && !eh)
         return V_AGREE;
     if (hh && eh) {
@@ -354,8 +362,9 @@ static int verdict(const rt_scene *s, RtRay r, RtHit h, RtHit e, cand *co, cand 
         if (same && t_ok)
             return V_AGREE;
         *co = eval64(s, r, h.inst, h.prim);
-        if (!ours_consistent(s, r, h, *co))
-            return co->where == C_EDGE ? V_GRAZE : V_UNEXPLAINED;
+        int ok = ours_consistent(s, r, h, *co);
+        if (ok != 1)
+            return ok == 2 || co->where == C_EDGE ? V_GRAZE : V_UNEXPLAINED;
         if (same)
             return V_ORACLE; /* same triangle, our t is float64's, Embree's is not */
         if (t_ok)
@@ -370,8 +379,9 @@ static int verdict(const rt_scene *s, RtRay r, RtHit h, RtHit e, cand *co, cand 
     }
     if (hh) {
         *co = eval64(s, r, h.inst, h.prim);
-        if (!ours_consistent(s, r, h, *co))
-            return co->where == C_EDGE ? V_GRAZE : V_UNEXPLAINED;
+        int ok = ours_consistent(s, r, h, *co);
+        if (ok != 1)
+            return ok == 2 || co->where == C_EDGE ? V_GRAZE : V_UNEXPLAINED;
         return co->where == C_INSIDE ? V_ORACLE : V_GRAZE;
     }
     *ce = eval64(s, r, e.inst, e.prim);
@@ -382,9 +392,9 @@ static void print_hit(const char *who, RtHit h, cand c)
 {
     fprintf(stderr, "    %-6s t %.9g u %.9g v %.9g prim %u inst %u", who, h.t, h.u, h.v, h.prim, h.inst);
     if (c.where >= 0)
-        fprintf(stderr, "; float64: %s t %.17g min-barycentric %.3g slack %.3g",
+        fprintf(stderr, "; float64: %s t %.17g (slack %.3g) min-barycentric %.3g (slack %.3g)",
                 c.where == C_INSIDE ? "inside" : (c.where == C_EDGE ? "edge" : "outside"), c.t,
-                c.bmin, c.slack);
+                c.t_slack, c.bmin, c.slack);
     fprintf(stderr, "\n");
 }
 
