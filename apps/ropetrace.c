@@ -1,6 +1,7 @@
 /* ropetrace.c - the CLI's entry point: dispatches to one subcommand per file (cmd_*.c). */
 #include "rt_cli.h"
 #include "io/rt_io.h"
+#include "rt_render_cli.h"
 #include <string.h>
 
 static const rt_cmd g_cmds[] = {
@@ -12,6 +13,8 @@ static const rt_cmd g_cmds[] = {
      rt_cmd_triangles, rt_help_triangles},
     {"depth", "ray-cast the scene's camera into a depth or nodes-visited PNG", rt_cmd_depth,
      rt_help_depth},
+    {"render", "render the scene (CPU backend) to EXR (radiance + AOVs) and/or PNG", rt_cmd_render, rt_help_render},
+    {"diff", "compare two images: the paper's Table 3 statistics, RMSE and PSNR", rt_cmd_diff, rt_help_diff},
 };
 #define RT_NUM_CMDS (sizeof g_cmds / sizeof g_cmds[0])
 
