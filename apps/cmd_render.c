@@ -56,8 +56,8 @@ void rt_help_render(FILE *out)
             "                        (default 2)\n"
             "  --upsample MODE       nearest | bilinear | joint-bilateral (default)\n"
             "  --seed S              random seed (default 0)\n"
-            "  --camera I            the scene camera (0: the first glTF camera or the default\n"
-            "                        framing)\n"
+            "  --camera I            the scene camera; only 0: the scene model keeps one (the\n"
+            "                        first glTF camera, else the default framing)\n"
             "  --env R,G,B           uniform environment radiance (default: the scene's)\n"
             "  --tile N              tile side in pixels (default %u; results do not depend on it)\n"
             "  --stats FILE.json     the configuration, timings and run record as JSON\n" RT_CLI_ACCEL_HELP
@@ -277,22 +277,21 @@ int rt_cmd_render(int argc, char **argv)
     RtFrame frame;
     if (st == RT_OK)
         st = rt_render_data_build(scene, accel, &rdata);
+    if (st == RT_OK && r.camera != 0)
+        st = rt_fail(RT_ERR_INPUT, "%s: --camera %lu: the scene model keeps one camera (0)",
+                     scene_path, r.camera);
     if (st == RT_OK) {
-        rt_frame_settings fs;
-        rt_frame_settings_default(&fs);
-        fs.width = (uint32_t)r.width;
-        fs.height = (uint32_t)r.height;
-        fs.spp = (uint32_t)r.spp;
-        fs.bounces = (uint32_t)r.bounces;
-        fs.scale = (uint32_t)r.scale;
-        fs.upsample = r.upsample;
-        fs.seed = (uint32_t)r.seed;
-        fs.camera = (uint32_t)r.camera;
-        if (r.env_set)
-            memcpy(fs.env, r.env, sizeof fs.env);
-        else
-            memcpy(fs.env, scene->env, sizeof fs.env);
-        st = rt_frame_fill(&frame, scene, &fs);
+        rt_frame_options fo = rt_frame_options_default();
+        fo.width = (uint32_t)r.width;
+        fo.height = (uint32_t)r.height;
+        fo.spp = (uint32_t)r.spp;
+        fo.bounces = (uint32_t)r.bounces;
+        fo.scale = (uint32_t)r.scale;
+        fo.upsample = r.upsample;
+        fo.seed = (uint32_t)r.seed;
+        fo.env_set = r.env_set;
+        memcpy(fo.env, r.env, sizeof fo.env);
+        st = rt_frame_make(scene, &fo, &frame);
     }
     double t3 = rt_cli_now_us();
     if (st == RT_OK) {
@@ -304,8 +303,9 @@ int rt_cmd_render(int argc, char **argv)
         st = rt_cpu_create(&cd, &cpu);
     }
     if (st == RT_OK) {
+        RtRenderData view = rt_render_data_view(rdata);
         RtKernelData kd = rt_accel_kernel_data(accel);
-        kd.render = rt_render_data_kernel(rdata);
+        kd.render = &view;
         st = rt_cpu_render(cpu, &kd, &frame, &img);
     }
     if (st == RT_OK) {

@@ -15,7 +15,7 @@ void rt_cli_tonemap_rgb8(const float *linear, size_t n, size_t stride, uint8_t *
 {
     for (size_t i = 0; i < n; ++i) {
         const float *p = linear + i * stride;
-        uvec4 q = rt_tonemap_srgb8(make_vec4(p[0], p[1], p[2], 1.0f));
+        uvec4 q = rt_tonemap_pixel(make_vec4(p[0], p[1], p[2], 1.0f));
         rgb[3 * i + 0] = (uint8_t)q.x;
         rgb[3 * i + 1] = (uint8_t)q.y;
         rgb[3 * i + 2] = (uint8_t)q.z;
