@@ -894,7 +894,7 @@ void Loader::take_camera(int node)
     const mat4 &w = world(node);
     double f[3] = {-w[8], -w[9], -w[10]}, u[3] = {w[4], w[5], w[6]};
     double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    if (!(fl > 0) || !std::isfinite(fl) || !(c.perspective.yfov > 0)) {
+    if (!(fl > 0) || !std::isfinite(fl) || !(c.perspective.yfov > 0 && c.perspective.yfov < 3.14159)) {
         rt_warn("%s: camera node %d has a degenerate transform or yfov; default camera used", path_, node);
         return;
     }

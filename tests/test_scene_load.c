@@ -75,7 +75,8 @@ static void check_sane(const rt_scene *s, const char *name)
 static void test_cornell(void)
 {
     rt_scene *s = NULL;
-    REQUIRE(rt_scene_load("builtin:cornell", &s) == RT_OK, "builtin:cornell: %s", rt_last_error());
+    rt_status ld_ = rt_scene_load("builtin:cornell", &s); /* REQUIRE evaluates its condition twice */
+    REQUIRE(ld_ == RT_OK, "builtin:cornell: %s", rt_last_error());
     check_sane(s, "cornell");
     CHECK(s->num_meshes == 3 && s->num_instances == 7, "cornell: %u meshes, %u instances", s->num_meshes, s->num_instances);
     /* one mesh instanced several times with different transforms and materials */
@@ -162,7 +163,8 @@ static void test_model_helpers(void)
 
     /* default camera: looks at the bounds' centre along -normalize(0, 0.2, 1), sphere fits */
     rt_scene *s = NULL;
-    REQUIRE(rt_scene_load("builtin:cornell", &s) == RT_OK, "cornell");
+    rt_status ld_ = rt_scene_load("builtin:cornell", &s); /* REQUIRE evaluates its condition twice */
+    REQUIRE(ld_ == RT_OK, "cornell");
     rt_scene_default_camera(s);
     const rt_camera *c = &s->camera;
     double r = 0.5 * sqrt(4.0 + 4.0 + 16.0), dist = 1.1 * r / sin(0.5 * 45.0 * 3.14159265358979323846 / 180.0);
@@ -393,7 +395,8 @@ static void test_primitive_modes(void)
             return;
         }
         rt_scene *s = NULL;
-        REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s: %s", path, rt_last_error());
+        rt_status ld_ = rt_scene_load(path, &s); /* REQUIRE evaluates its condition twice */
+        REQUIRE(ld_ == RT_OK, "%s: %s", path, rt_last_error());
         REQUIRE(s->num_instances == 1 && s->meshes[0].num_tris == 2, "%s: %u tris", path, s->meshes[0].num_tris);
         const rt_mesh *m = &s->meshes[0];
         double area = 0.0;
@@ -421,7 +424,8 @@ static void test_camera(void)
     if (stat(path, &st_) != 0)
         return;
     rt_scene *s = NULL;
-    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s: %s", path, rt_last_error());
+    rt_status ld_ = rt_scene_load(path, &s); /* REQUIRE evaluates its condition twice */
+    REQUIRE(ld_ == RT_OK, "%s: %s", path, rt_last_error());
     /* node 1: translation (0.5, 0.5, 3), perspective yfov 0.7, aspect 1, looking down -Z */
     const rt_camera *c = &s->camera;
     CHECK(c->from_file == 1 && c->yfov == 0.7 && c->aspect == 1.0 && c->znear == 0.01, "%s: camera parameters", path);
@@ -485,6 +489,54 @@ static void test_bad_inputs(void)
     CHECK(files_seen == (int)(sizeof k_bad / sizeof k_bad[0]) - 1, "bad inputs missing: %d found", files_seen);
 }
 
+/* Random byte mutations of a small GLB (seeded, reproducible): each either loads or fails with
+ * RT_ERR_INPUT and a message that starts with the path; under the asan preset this also proves
+ * no out-of-bounds reads or leaks. */
+static void test_mutations(void)
+{
+    char src[1024], dst[1024];
+    snprintf(src, sizeof src, "%s/scenes/box_animated/BoxAnimated.glb", RT_SHARED_DIR);
+    snprintf(dst, sizeof dst, "%s/test_scene_load_mutant.glb", RT_BINARY_DIR);
+    FILE *f = fopen(src, "rb");
+    REQUIRE(f != NULL, "%s missing", src);
+    static unsigned char data[1 << 16], mut[1 << 16];
+    size_t n = fread(data, 1, sizeof data, f);
+    fclose(f);
+    REQUIRE(n > 0 && n < sizeof data, "%s: %zu bytes", src, n);
+    uint32_t seed = 12345u;
+    int loaded = 0, refused = 0;
+    rt_set_quiet(1);
+    for (int i = 0; i < 300; ++i) {
+        memcpy(mut, data, n);
+        seed = seed * 1103515245u + 12345u;
+        int k = 1 + (int)((seed >> 16) % 8);
+        for (int j = 0; j < k; ++j) {
+            seed = seed * 1103515245u + 12345u;
+            size_t pos = (seed >> 8) % n;
+            seed = seed * 1103515245u + 12345u;
+            mut[pos] = (unsigned char)(seed >> 16);
+        }
+        f = fopen(dst, "wb");
+        REQUIRE(f && fwrite(mut, 1, n, f) == n, "cannot write %s", dst);
+        fclose(f);
+        rt_scene *s = NULL;
+        rt_status st = rt_scene_load(dst, &s);
+        if (st == RT_OK) {
+            ++loaded;
+            check_sane(s, "mutant");
+            rt_scene_release(s);
+        } else {
+            ++refused;
+            CHECK(st == RT_ERR_INPUT && one_line_naming(rt_last_error(), dst), "mutant %d: %d '%s'", i, (int)st,
+                  rt_last_error());
+        }
+    }
+    rt_set_quiet(0);
+    remove(dst);
+    printf("mutations of BoxAnimated.glb: %d loaded, %d refused\n", loaded, refused);
+    CHECK(loaded > 0 && refused > 0, "mutations: %d loaded, %d refused", loaded, refused);
+}
+
 int main(void)
 {
     test_cornell();
@@ -494,5 +546,6 @@ int main(void)
     test_primitive_modes();
     test_camera();
     test_bad_inputs();
+    test_mutations();
     return rt_test_finish("test_scene_load");
 }
