@@ -5,6 +5,13 @@
 #include <math.h>
 #include <string.h>
 
+/* REQUIRE evaluates its condition twice: call once, then require. */
+#define REQUIRE_OK(call, ...)                                                                     \
+    do {                                                                                          \
+        rt_status st_ = (call);                                                                   \
+        REQUIRE(st_ == RT_OK, __VA_ARGS__);                                                       \
+    } while (0)
+
 static uint64_t rng_state = 12345;
 static double rnd(void)
 {
@@ -302,7 +309,7 @@ int main(void)
         rt_accel_desc d = {{(rt_builder)b, 0, 0}, RT_FLATTEN_AUTO};
         rt_accel *acc = NULL;
         snprintf(what, sizeof what, "two-level %s", rt_builder_name((rt_builder)b));
-        REQUIRE(rt_accel_build(&sc, &d, &acc) == RT_OK, "%s: %s", what, rt_last_error());
+        REQUIRE_OK(rt_accel_build(&sc, &d, &acc), "%s: %s", what, rt_last_error());
         CHECK(acc->instances[0].flags == RT_INST_IDENTITY && acc->instances[1].flags == 0, "%s: identity flags", what);
         check_two_level(&sc, acc, what);
         /* move an instance: only the scene tree changes */
@@ -310,7 +317,7 @@ int main(void)
         RtNode *before = malloc(pool * sizeof *before);
         memcpy(before, acc->nodes, pool * sizeof *before);
         set_xform(&insts[2], 0.4, 3.0, 20, 0, 0);
-        REQUIRE(rt_accel_rebuild_scene(acc, &sc, &d) == RT_OK, "%s: rebuild: %s", what, rt_last_error());
+        REQUIRE_OK(rt_accel_rebuild_scene(acc, &sc, &d), "%s: rebuild: %s", what, rt_last_error());
         CHECK(acc->header.scene_node_offset == pool && memcmp(before, acc->nodes, pool * sizeof *before) == 0,
               "%s: the pool is untouched by a scene rebuild", what);
         check_two_level(&sc, acc, what);
@@ -320,10 +327,10 @@ int main(void)
 
         d.flatten = RT_FLATTEN_ON;
         snprintf(what, sizeof what, "flat %s", rt_builder_name((rt_builder)b));
-        REQUIRE(rt_accel_build(&sc, &d, &acc) == RT_OK, "%s: %s", what, rt_last_error());
+        REQUIRE_OK(rt_accel_build(&sc, &d, &acc), "%s: %s", what, rt_last_error());
         check_flat(&sc, acc, what);
         CHECK(acc->dropped_tris == 2 * 5 + 5, "%s: dropped %u instanced triangles", what, acc->dropped_tris);
-        REQUIRE(rt_accel_rebuild_scene(acc, &sc, &d) == RT_OK, "%s: rebuild: %s", what, rt_last_error());
+        REQUIRE_OK(rt_accel_rebuild_scene(acc, &sc, &d), "%s: rebuild: %s", what, rt_last_error());
         check_flat(&sc, acc, what);
         rt_accel_release(acc);
     }
@@ -340,26 +347,26 @@ int main(void)
         s2.num_meshes = 2;
         rt_accel_desc d = {{RT_BUILDER_BINNED, 0, 0}, RT_FLATTEN_AUTO};
         rt_accel *acc;
-        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&s2, &d, &acc), "auto: %s", rt_last_error());
         check_flat(&s2, acc, "auto identity");
         CHECK(acc->dropped_tris == 5, "auto: dropped");
         rt_accel_release(acc);
         d.flatten = RT_FLATTEN_OFF;
-        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "off: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&s2, &d, &acc), "off: %s", rt_last_error());
         CHECK(!acc->flat, "OFF keeps two levels");
         rt_accel_release(acc);
         d.flatten = RT_FLATTEN_AUTO;
         two[1].object_to_world[3] = 1.0; /* a translation */
-        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&s2, &d, &acc), "auto: %s", rt_last_error());
         CHECK(!acc->flat, "AUTO: a non-identity transform keeps two levels");
         rt_accel_release(acc);
         two[1].object_to_world[3] = 0.0;
         two[1].mesh = 0; /* mesh 0 twice, mesh 1 unused */
-        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&s2, &d, &acc), "auto: %s", rt_last_error());
         CHECK(!acc->flat, "AUTO: a mesh used twice keeps two levels");
         rt_accel_release(acc);
         s2.num_instances = 1; /* mesh 1 unused */
-        REQUIRE(rt_accel_build(&s2, &d, &acc) == RT_OK, "auto: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&s2, &d, &acc), "auto: %s", rt_last_error());
         CHECK(!acc->flat, "AUTO: an unused mesh keeps two levels");
         rt_accel_release(acc);
     }
@@ -371,7 +378,7 @@ int main(void)
         e.source = "empty";
         rt_accel_desc d = {{RT_BUILDER_BINNED, 0, 0}, RT_FLATTEN_OFF};
         rt_accel *acc;
-        REQUIRE(rt_accel_build(&e, &d, &acc) == RT_OK, "empty: %s", rt_last_error());
+        REQUIRE_OK(rt_accel_build(&e, &d, &acc), "empty: %s", rt_last_error());
         CHECK(acc->num_nodes == 0 && acc->header.scene_node_count == 0 && acc->num_tris == 0, "empty accel");
         rt_accel_release(acc);
         meshes[1].indices[7] = meshes[1].num_vertices;

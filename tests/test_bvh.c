@@ -3,6 +3,13 @@
 #include "core/rt_bvh.h"
 #include <math.h>
 #include <string.h>
+
+/* REQUIRE evaluates its condition twice: call once, then require. */
+#define REQUIRE_OK(call, ...)                                                                     \
+    do {                                                                                          \
+        rt_status st_ = (call);                                                                   \
+        REQUIRE(st_ == RT_OK, __VA_ARGS__);                                                       \
+    } while (0)
 #include <time.h>
 
 typedef struct soup {
@@ -148,7 +155,7 @@ static void test_naive_small(void)
     }
     rt_build_input in = {3, s.bmin, s.bmax, s.centroid};
     rt_bvh bvh;
-    REQUIRE(rt_build_naive(&in, &bvh) == RT_OK, "naive 3");
+    REQUIRE_OK(rt_build_naive(&in, &bvh), "naive 3");
     REQUIRE(bvh.num_nodes == 5, "5 nodes");
     const rt_bvh_node *r = &bvh.nodes[bvh.root];
     CHECK(r->child[0] >= 0, "root is inner");
@@ -161,7 +168,7 @@ static void test_naive_small(void)
     rt_bvh_free(&bvh);
     /* order 1, 0, 2 as positions: put the equidistant one first */
     s.centroid[0] = 1.0f, s.centroid[3] = 0.0f, s.centroid[6] = 2.0f;
-    REQUIRE(rt_build_naive(&in, &bvh) == RT_OK, "naive 3 ties");
+    REQUIRE_OK(rt_build_naive(&in, &bvh), "naive 3 ties");
     r = &bvh.nodes[bvh.root];
     l = &bvh.nodes[r->child[0]];
     CHECK(l->child[0] >= 0 && bvh.nodes[l->child[0]].prim == 0 && bvh.nodes[l->child[1]].prim == 1,
@@ -286,10 +293,10 @@ static void test_validator(void)
     rt_build_input in = {s.n, s.bmin, s.bmax, s.centroid};
     rt_build_desc d = rt_build_desc_defaults((rt_build_desc){0});
     rt_bvh bvh;
-    REQUIRE(rt_build(&in, &d, &bvh) == RT_OK, "build");
+    REQUIRE_OK(rt_build(&in, &d, &bvh), "build");
     RtNode *nodes;
     uint32_t nn, *order;
-    REQUIRE(rt_rope_link(&bvh, &nodes, &nn, &order) == RT_OK, "rope");
+    REQUIRE_OK(rt_rope_link(&bvh, &nodes, &nn, &order), "rope");
     rt_bvh_free(&bvh);
     CHECK(nodes[0].skip == nn && nodes[0].leaf == 0, "root skip is the end marker");
     CHECK(rt_bvh_validate(nodes, nn, s.n, s.bmin, s.bmax, order) == 0, "valid");
