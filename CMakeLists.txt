@@ -25,6 +25,9 @@ endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
 find_package(Threads REQUIRED)
+if(RT_WITH_EMBREE)
+  find_package(embree 3 REQUIRED CONFIG)
+endif()
 find_package(PkgConfig REQUIRED)
 
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -114,7 +117,6 @@ if(TARGET rt_backend_gl)
   target_compile_definitions(ropetrace PRIVATE RT_HAVE_GL=1)
 endif()
 if(RT_WITH_EMBREE)
-  find_package(embree 3 REQUIRED CONFIG)
   target_link_libraries(ropetrace PRIVATE embree)
   target_compile_definitions(ropetrace PRIVATE RT_HAVE_EMBREE=1)
 endif()

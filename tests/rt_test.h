@@ -19,11 +19,17 @@ static int rt_test_checks;
         }                                                                                         \
     } while (0)
 
+/* REQUIRE evaluates its condition once (it may be a call with side effects), then stops. */
 #define REQUIRE(cond, ...)                                                                        \
     do {                                                                                          \
-        CHECK(cond, __VA_ARGS__);                                                                 \
-        if (!(cond))                                                                              \
+        ++rt_test_checks;                                                                         \
+        if (!(cond)) {                                                                            \
+            ++rt_test_failures;                                                                   \
+            fprintf(stderr, "%s:%d: REQUIRE(%s) failed: ", __FILE__, __LINE__, #cond);            \
+            fprintf(stderr, __VA_ARGS__);                                                         \
+            fputc('\n', stderr);                                                                  \
             exit(1);                                                                              \
+        }                                                                                         \
     } while (0)
 
 static inline int rt_test_finish(const char *name)
