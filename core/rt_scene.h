@@ -10,13 +10,15 @@
 /* A unique geometry: a glTF mesh's primitives concatenated (strips and fans as triangles). A
  * triangle's prim id is its index here. Two glTF meshes whose primitives use the same POSITION
  * and index accessors share one rt_mesh. */
+/* Loaders store no mesh without triangles (e.g. only POINTS/LINES primitives) and place no
+ * instance of one. */
 typedef struct rt_mesh {
     char *name;
     uint32_t num_vertices;
     uint32_t num_tris;
     float *positions;     /* 3 * num_vertices, object space */
-    float *normals;       /* 3 * num_vertices, or NULL */
-    float *texcoords;     /* 2 * num_vertices (TEXCOORD_0), or NULL */
+    float *normals;       /* 3 * num_vertices, or NULL; (0,0,0) where a primitive had none */
+    float *texcoords;     /* 2 * num_vertices (TEXCOORD_0), or NULL; (0,0) where a primitive had none */
     uint32_t *indices;    /* 3 * num_tris */
     uint32_t *tri_submesh;/* num_tris: which glTF primitive (0..num_submeshes-1) the triangle came from */
     uint32_t num_submeshes;

@@ -75,7 +75,7 @@ static void check_sane(const rt_scene *s, const char *name)
 static void test_cornell(void)
 {
     rt_scene *s = NULL;
-    rt_status ld_ = rt_scene_load("builtin:cornell", &s); /* REQUIRE evaluates its condition twice */
+    rt_status ld_ = rt_scene_load("builtin:cornell", &s);
     REQUIRE(ld_ == RT_OK, "builtin:cornell: %s", rt_last_error());
     check_sane(s, "cornell");
     CHECK(s->num_meshes == 3 && s->num_instances == 7, "cornell: %u meshes, %u instances", s->num_meshes, s->num_instances);
@@ -163,7 +163,7 @@ static void test_model_helpers(void)
 
     /* default camera: looks at the bounds' centre along -normalize(0, 0.2, 1), sphere fits */
     rt_scene *s = NULL;
-    rt_status ld_ = rt_scene_load("builtin:cornell", &s); /* REQUIRE evaluates its condition twice */
+    rt_status ld_ = rt_scene_load("builtin:cornell", &s);
     REQUIRE(ld_ == RT_OK, "cornell");
     rt_scene_default_camera(s);
     const rt_camera *c = &s->camera;
@@ -247,6 +247,19 @@ static void test_shared_scenes(void)
                 if (s->instances[k].mesh < 256 && ++count[s->instances[k].mesh] > best)
                     best = count[s->instances[k].mesh];
             CHECK(best == 98, "metal_rough_spheres: most-used mesh %u times", best);
+            /* ... and the 98 instances of it carry 98 different materials */
+            uint32_t shared = UINT32_MAX, distinct = 0;
+            static uint8_t seen[1024];
+            memset(seen, 0, sizeof seen);
+            for (uint32_t k = 0; k < s->num_instances; ++k)
+                if (s->instances[k].mesh < 256 && count[s->instances[k].mesh] == 98)
+                    shared = s->instances[k].mesh;
+            for (uint32_t k = 0; k < s->num_instances; ++k) {
+                uint32_t mat = s->instance_materials[s->instances[k].material_offset];
+                if (s->instances[k].mesh == shared && mat < 1024 && !seen[mat]++)
+                    ++distinct;
+            }
+            CHECK(distinct == 98, "metal_rough_spheres: %u distinct materials on the shared mesh", distinct);
         }
         if (strstr(e->path, "EmissiveStrength")) {
             float max_e = 0.0f;
@@ -395,7 +408,7 @@ static void test_primitive_modes(void)
             return;
         }
         rt_scene *s = NULL;
-        rt_status ld_ = rt_scene_load(path, &s); /* REQUIRE evaluates its condition twice */
+        rt_status ld_ = rt_scene_load(path, &s);
         REQUIRE(ld_ == RT_OK, "%s: %s", path, rt_last_error());
         REQUIRE(s->num_instances == 1 && s->meshes[0].num_tris == 2, "%s: %u tris", path, s->meshes[0].num_tris);
         const rt_mesh *m = &s->meshes[0];
@@ -424,7 +437,7 @@ static void test_camera(void)
     if (stat(path, &st_) != 0)
         return;
     rt_scene *s = NULL;
-    rt_status ld_ = rt_scene_load(path, &s); /* REQUIRE evaluates its condition twice */
+    rt_status ld_ = rt_scene_load(path, &s);
     REQUIRE(ld_ == RT_OK, "%s: %s", path, rt_last_error());
     /* node 1: translation (0.5, 0.5, 3), perspective yfov 0.7, aspect 1, looking down -Z */
     const rt_camera *c = &s->camera;
