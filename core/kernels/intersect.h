@@ -71,24 +71,37 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
  * own error in t, so that a box is not culled against a closest hit whose computed t is a few
  * ulps off (box culling then agrees with brute force for all but grazing near-ties). The widening
  * is applied by sign (tnear moves down, tfar up) so negative tmin works, and by multiplication so
- * +-inf stays +-inf and no inf - inf = NaN can arise. Zero direction components give r = +-2^64:
- * a ray parallel to a slab and inside it gets t0 <= 0 <= t1 (an origin exactly on the face
- * counts as inside: 0 * r = 0), outside it an interval on one side of 0. That is exact unless
- * |b - o| >= 2^64 (the product overflows to inf: still no NaN) or the ray's other components are
- * so small that a real hit lies beyond |b - o| * 2^64. NaN-free for finite bounds and origin. */
+ * +-inf stays +-inf and no inf - inf = NaN can arise.
+ * Zero (or denormal) direction components: rt_rcp gives +-2^64, finite, so no product is NaN;
+ * but an origin exactly on a face would give 0 * 2^64 = 0 instead of an unbounded interval (and
+ * a flat box the interval [0, 0]), so such an axis is decided exactly instead: the whole line if
+ * lo <= o <= hi (faces included), else nothing. NaN-free for finite bounds and origin; a product
+ * may overflow to +-inf (|b - o| * |r| >= 2^128), which only widens or empties as it should. */
 #define RT_SLAB_PAD_DOWN_BITS 0x3F7FFFF0u /* 1 - 2^-20 */
 #define RT_SLAB_PAD_UP_BITS 0x3F800008u   /* 1 + 2^-20 */
 
+/* (near, far) of one axis' slab */
+RT_FN RT_PRECISE vec2 rt_slab_axis(float lo, float hi, float o, float d, float inv)
+{
+    RT_PRECISE float t0 = (lo - o) * inv;
+    RT_PRECISE float t1 = (hi - o) * inv;
+    RT_PRECISE float n = rt_minf(t0, t1);
+    RT_PRECISE float f = rt_maxf(t0, t1);
+    if (rt_is_tiny(d)) {
+        bool inside = lo <= o && o <= hi;
+        n = inside ? -rt_inf() : rt_inf();
+        f = inside ? rt_inf() : -rt_inf();
+    }
+    return make_vec2(n, f);
+}
+
 RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
 {
-    RT_PRECISE float x0 = (lo.x - r.org.x) * r.inv.x;
-    RT_PRECISE float x1 = (hi.x - r.org.x) * r.inv.x;
-    RT_PRECISE float y0 = (lo.y - r.org.y) * r.inv.y;
-    RT_PRECISE float y1 = (hi.y - r.org.y) * r.inv.y;
-    RT_PRECISE float z0 = (lo.z - r.org.z) * r.inv.z;
-    RT_PRECISE float z1 = (hi.z - r.org.z) * r.inv.z;
-    RT_PRECISE float tn = rt_maxf(rt_maxf(rt_minf(x0, x1), rt_minf(y0, y1)), rt_minf(z0, z1));
-    RT_PRECISE float tf = rt_minf(rt_minf(rt_maxf(x0, x1), rt_maxf(y0, y1)), rt_maxf(z0, z1));
+    RT_PRECISE vec2 sx = rt_slab_axis(lo.x, hi.x, r.org.x, r.dir.x, r.inv.x);
+    RT_PRECISE vec2 sy = rt_slab_axis(lo.y, hi.y, r.org.y, r.dir.y, r.inv.y);
+    RT_PRECISE vec2 sz = rt_slab_axis(lo.z, hi.z, r.org.z, r.dir.z, r.inv.z);
+    RT_PRECISE float tn = rt_maxf(rt_maxf(sx.x, sy.x), sz.x);
+    RT_PRECISE float tf = rt_minf(rt_minf(sx.y, sy.y), sz.y);
     RT_PRECISE float pdown = rt_as_float(RT_SLAB_PAD_DOWN_BITS);
     RT_PRECISE float pup = rt_as_float(RT_SLAB_PAD_UP_BITS);
     RT_PRECISE float tnp = tn * (tn > 0.0f ? pdown : pup);
