@@ -21,6 +21,7 @@
 #define RT_INOUT(T) inout T
 #define RT_REF(x) (x)
 #define RT_DEREF(x) (x)
+#define RT_UNUSED(x)
 /* kg is a dummy in GLSL: the buffers are globals. */
 #define RT_KG int
 #define RT_KG_NONE 0
@@ -51,6 +52,8 @@
 #define RT_INOUT(T) T *
 #define RT_REF(x) (&(x))
 #define RT_DEREF(x) (*(x))
+/* a parameter a configuration leaves unused (GLSL has no void casts) */
+#define RT_UNUSED(x) ((void)(x))
 #define RT_KG const struct RtKernelData *
 #define RT_KG_NONE ((const struct RtKernelData *)0)
 

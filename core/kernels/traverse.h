@@ -115,12 +115,16 @@ RT_FN void rt_count_node(RT_INOUT(RtTraceStats) stats)
 #if RT_TRAVERSE_STATS
     RT_DEREF(stats).nodes += 1u;
     RT_DEREF(stats).boxes += 1u;
+#else
+    RT_UNUSED(stats);
 #endif
 }
 RT_FN void rt_count_tri(RT_INOUT(RtTraceStats) stats)
 {
 #if RT_TRAVERSE_STATS
     RT_DEREF(stats).tris += 1u;
+#else
+    RT_UNUSED(stats);
 #endif
 }
 
