@@ -177,6 +177,31 @@ static void check_header(const char *dir, const char *header, const glsl_case *c
     rt_glsl_source_free(&src);
 }
 
+/* What glslang accepts but a driver rejects, checked on the text: precise on a return type
+ * (Mesa: "return type has qualifiers"). */
+static void lint_header(const char *header)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/core/kernels/%s", RT_SOURCE_DIR, header);
+    FILE *f = fopen(path, "rb");
+    REQUIRE(f, "cannot read %s", path);
+    char line[4096];
+    int n = 0;
+    while (fgets(line, sizeof line, f)) {
+        n++;
+        const char *p = strstr(line, "RT_FN");
+        if (!p)
+            continue;
+        p += 5;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        CHECK(strncmp(p, "RT_PRECISE", 10) != 0,
+              "core/kernels/%s:%d: RT_PRECISE on a return type (Mesa rejects it; return a precise local)",
+              header, n);
+    }
+    fclose(f);
+}
+
 static void check_headers(const char *dir)
 {
     char kdir[1024];
@@ -195,6 +220,7 @@ static void check_headers(const char *dir)
     qsort(names, (size_t)n, sizeof *names, cmp_str);
     CHECK(n >= 5, "expected at least prelude, layout, numeric, intersect, traverse in %s", kdir);
     for (int i = 0; i < n; i++) {
+        lint_header(names[i]);
         int found = 0;
         for (size_t k = 0; k < sizeof k_cases / sizeof *k_cases; k++) {
             if (strcmp(k_cases[k].header, names[i]) == 0) {

@@ -21,7 +21,15 @@ int main(void)
     inst.node_count = 3;
     inst.tri_offset = 0;
     inst.flags = RT_INST_IDENTITY;
-    RtKernelData kd = {nodes, tris, &inst, {3u, 1u, 1u, 2u}};
+    RtKernelData kd;
+    memset(&kd, 0, sizeof kd);
+    kd.nodes = nodes;
+    kd.tris = tris;
+    kd.instances = &inst;
+    kd.header.scene_node_offset = 3u;
+    kd.header.scene_node_count = 1u;
+    kd.header.num_instances = 1u;
+    kd.header.num_tris = 2u;
     RtTraceStats st = {111u, 222u, 333u};
     RtHit h = rt_trace_closest(&kd, rt_make_ray(make_vec3(0.25f, 0.25f, 2.0f), make_vec3(0, 0, -1), 0.0f, INFINITY), &st);
     CHECK(h.prim == 9u && h.inst == 0u && h.t == 1.0f && h.u == 0.25f && h.v == 0.25f, "hit %u %u %g %g %g", h.prim,

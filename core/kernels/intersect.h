@@ -81,7 +81,7 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
 #define RT_SLAB_PAD_UP_BITS 0x3F800008u   /* 1 + 2^-20 */
 
 /* (near, far) of one axis' slab */
-RT_FN RT_PRECISE vec2 rt_slab_axis(float lo, float hi, float o, float d, float inv)
+RT_FN vec2 rt_slab_axis(float lo, float hi, float o, float d, float inv)
 {
     RT_PRECISE float t0 = (lo - o) * inv;
     RT_PRECISE float t1 = (hi - o) * inv;

@@ -45,7 +45,7 @@ RT_FN float rt_split_hi(float a) { return rt_as_float(rt_as_uint(a) & 0xFFFFF000
 
 /* The rounding error of a * b, exactly: a * b == fl(a * b) + rt_mul_err(a, b, fl(a * b)) for
  * normal a, b whose product and partial products are normal. */
-RT_FN RT_PRECISE float rt_mul_err(float a, float b, float p)
+RT_FN float rt_mul_err(float a, float b, float p)
 {
     RT_PRECISE float ah = rt_split_hi(a);
     RT_PRECISE float al = a - ah;
@@ -60,7 +60,7 @@ RT_FN RT_PRECISE float rt_mul_err(float a, float b, float p)
 
 /* 1/m for m in [0.5,1): linear minimax guess 48/17 - 32/17 m (relative error <= 1/17), two plain
  * Newton steps (<= 1.3e-5), one step with an exact residual. */
-RT_FN RT_PRECISE float rt_rcp_mant(float m)
+RT_FN float rt_rcp_mant(float m)
 {
     RT_PRECISE float c48 = rt_as_float(0x4034B4B5u); /* 48/17 */
     RT_PRECISE float c32 = rt_as_float(0x3FF0F0F1u); /* 32/17 */
@@ -76,7 +76,7 @@ RT_FN RT_PRECISE float rt_rcp_mant(float m)
     return r3;
 }
 
-RT_FN RT_PRECISE float rt_rcp(float x)
+RT_FN float rt_rcp(float x)
 {
     uint ux = rt_as_uint(x);
     uint sign = ux & 0x80000000u;
@@ -93,7 +93,7 @@ RT_FN RT_PRECISE float rt_rcp(float x)
     return rt_as_float(((rt_as_uint(r) + 0x3F000000u) - (e << 23u)) | sign);
 }
 
-RT_FN RT_PRECISE float rt_div(float a, float b)
+RT_FN float rt_div(float a, float b)
 {
     RT_PRECISE float q = a * rt_rcp(b);
     return q;
@@ -101,7 +101,7 @@ RT_FN RT_PRECISE float rt_div(float a, float b)
 
 /* 1/sqrt(m) for m in [1,4): the classic bit-level guess (relative error <= 3.5e-2), two plain
  * Newton steps (<= 1.8e-3, <= 5e-6), one step whose residual 1 - m y^2 is computed exactly. */
-RT_FN RT_PRECISE float rt_rsqrt_mant(float m)
+RT_FN float rt_rsqrt_mant(float m)
 {
     RT_PRECISE float y0 = rt_as_float(0x5F375A86u - (rt_as_uint(m) >> 1u));
     RT_PRECISE float h = 0.5f * m;
@@ -129,7 +129,7 @@ RT_FN float rt_sqrt_mant_of(uint ax)
     return rt_as_float((ax & 0x007FFFFFu) | ((128u - (e & 1u)) << 23u));
 }
 
-RT_FN RT_PRECISE float rt_rsqrt(float x)
+RT_FN float rt_rsqrt(float x)
 {
     uint ux = rt_as_uint(x);
     uint sign = ux & 0x80000000u;
@@ -147,7 +147,7 @@ RT_FN RT_PRECISE float rt_rsqrt(float x)
     return rt_as_float((rt_as_uint(y) + (64u << 23u)) - (k << 23u));
 }
 
-RT_FN RT_PRECISE float rt_sqrt(float x)
+RT_FN float rt_sqrt(float x)
 {
     uint ux = rt_as_uint(x);
     uint sign = ux & 0x80000000u;

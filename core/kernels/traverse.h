@@ -133,7 +133,7 @@ RT_FN vec3 rt_node_hi(RtNode n) { return make_vec3(n.bmax[0], n.bmax[1], n.bmax[
 
 /* Row k of an instance's world_to_object applied to p (w = 1 for points, 0 for directions),
  * summed left to right: ((m0 x + m1 y) + m2 z) + m3. */
-RT_FN RT_PRECISE float rt_w2o_row(RT_KG kg, uint inst, uint k, vec3 p, bool point)
+RT_FN float rt_w2o_row(RT_KG kg, uint inst, uint k, vec3 p, bool point)
 {
     uint b = 4u * k;
     RT_PRECISE float s0 = RT_INSTANCE(kg, inst).world_to_object[b] * p.x;
