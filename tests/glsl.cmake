@@ -8,3 +8,7 @@ endif()
 if(TARGET test_glsl_kernels)
   target_compile_definitions(test_glsl_kernels PRIVATE RT_GLSLANG="${RT_GLSLANG_VALIDATOR}")
 endif()
+# The GL bit-for-bit check of the kernels runs on llvmpipe like the GL backend's own test.
+if(TEST test_kernels_gl)
+  set_tests_properties(test_kernels_gl PROPERTIES ENVIRONMENT "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
+endif()
