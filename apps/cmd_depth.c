@@ -4,9 +4,7 @@
 #define RT_TRAVERSE_STATS 1 /* the heat map reads the traversal's node counter */
 #include "rt_cli.h"
 #include "core/kernels/traverse.h"
-#ifdef RT_HAVE_OIIO
 #include "io/rt_image.h"
-#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -118,10 +116,6 @@ int rt_cmd_depth(int argc, char **argv)
         return rt_cli_usage("depth", optind >= argc ? "no SCENE given" : "more than one SCENE given");
     if (!outp)
         return rt_cli_usage("depth", "-o OUT.png is required");
-#ifndef RT_HAVE_OIIO
-    rt_fail(RT_ERR_RUNTIME, "%s: this build has no image output (RT_WITH_OIIO=OFF)", outp);
-    return rt_cli_fail(RT_ERR_RUNTIME);
-#else
     rt_scene *scene = NULL;
     rt_status st = rt_cli_load_scene(argv[optind], o.quiet, &scene);
     if (st)
@@ -198,5 +192,4 @@ done:
         rt_accel_release(accel);
     rt_scene_release(scene);
     return rc;
-#endif
 }

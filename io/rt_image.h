@@ -1,7 +1,8 @@
 /* rt_image.h - 8-bit image output (PNG or any format OpenImageIO picks by extension).
  *
  * Written to a temporary file in the same directory and renamed, so a reader never sees half an
- * image. Only available when built with OpenImageIO (RT_HAVE_OIIO); errors name the file. */
+ * image. Written by OpenImageIO (image_oiio.cpp); without it (RT_WITH_OIIO=OFF) every write fails
+ * (image_none.c). Errors name the file. */
 #ifndef RT_IMAGE_H
 #define RT_IMAGE_H
 #include <stdint.h>
