@@ -1,7 +1,6 @@
 /* cmd_depth.c - `ropetrace depth`: ray-casts the scene's camera into a depth image or, with
  * --heatmap, an image of the nodes each pixel's ray visited. The main job until the renderer
  * exists. */
-#define RT_TRAVERSE_STATS 1 /* the heat map reads the traversal's node counter */
 #include "rt_cli.h"
 #include "core/kernels/traverse.h"
 #include "io/rt_image.h"

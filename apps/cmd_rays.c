@@ -1,6 +1,5 @@
 /* cmd_rays.c - `ropetrace rays`: batch ray queries from a binary file, answered by the roped
  * traversal (cpu) or by Embree (the oracle). */
-#define RT_TRAVERSE_STATS 1 /* --stats reports nodes visited; the counters cost little */
 #include "rt_cli.h"
 #include "core/kernels/traverse.h"
 #ifdef RT_HAVE_EMBREE
