@@ -274,12 +274,15 @@ int rt_cmd_bvh(int argc, char **argv)
                    am->tri_count, median(v, n), mean(v, n), am->stats.nodes, am->stats.depth,
                    am->stats.sah);
         }
-    hist[0] = '\0';
-    if (accel->num_meshes)
-        leaf_hist_text(&accel->meshes[0].stats, hist, sizeof hist);
+    rt_bvh_stats all; /* leaf sizes over every mesh tree */
+    memset(&all, 0, sizeof all);
+    for (uint32_t m = 0; m < accel->num_meshes; ++m)
+        for (uint32_t k = 0; k <= RT_LEAF_MAX_COUNT; ++k)
+            all.leaf_hist[k] += accel->meshes[m].stats.leaf_hist[k];
+    leaf_hist_text(&all, hist, sizeof hist);
     printf("repeat %lu; pool %.1f us median (%.1f mean), scene tree %.1f us median (%.1f mean);\n"
-           "%s; %u meshes, %u instances, %llu instanced triangles, %u dropped;\n"
-           "scene tree: %u nodes, depth %u, sah %.4f; leaf sizes (first tree) %s\n",
+           "%s; %u meshes, %u instances, %llu instanced triangles, %u dropped (triangles = in the pool);\n"
+           "scene tree: %u nodes, depth %u, sah %.4f; mesh-tree leaves by size (size:count) %s\n",
            repeat, med_pool, mean_pool, med_scene, mean_scene,
            accel->flat ? "single-level (flat)" : "two-level", scene->num_meshes,
            scene->num_instances, (unsigned long long)inst_tris, accel->dropped_tris,
