@@ -20,7 +20,8 @@ void rt_help_bvh(FILE *out)
             "options:\n" RT_CLI_ACCEL_HELP
             "  --repeat N        builds to time (default 1)\n"
             "  --per-mesh        also a row per unique mesh (keeps the two levels: not with --flatten)\n"
-            "  --json            one JSON object instead of the table, with a run record\n"
+            "  --json[=FILE]     one JSON object instead of the table, with a run record; to FILE\n"
+            "                    (a temporary file, then renamed) instead of stdout\n"
             RT_CLI_COMMON_HELP);
 }
 
@@ -127,12 +128,13 @@ int rt_cmd_bvh(int argc, char **argv)
         RT_CLI_COMMON_OPTIONS, RT_CLI_ACCEL_OPTIONS,
         {"repeat", required_argument, 0, OPT_REPEAT},
         {"per-mesh", no_argument, 0, OPT_PER_MESH},
-        {"json", no_argument, 0, OPT_JSON},
+        {"json", optional_argument, 0, OPT_JSON},
         {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "bvh");
     unsigned long repeat = 1;
     int per_mesh = 0, json = 0, c;
+    const char *json_path = NULL;
     while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
         int r = rt_cli_common_option(&o, c, optarg);
         if (r < 0)
@@ -145,7 +147,10 @@ int rt_cmd_bvh(int argc, char **argv)
                 return RT_EXIT_USAGE;
             break;
         case OPT_PER_MESH: per_mesh = 1; break;
-        case OPT_JSON: json = 1; break;
+        case OPT_JSON:
+            json = 1;
+            json_path = optarg;
+            break;
         default: return rt_cli_bad_option(&o, c, argv);
         }
     }
@@ -250,6 +255,10 @@ int rt_cmd_bvh(int argc, char **argv)
         if (j.oom) {
             rt_fail(RT_ERR_RUNTIME, "%s: out of memory writing JSON", path);
             rc = rt_cli_fail(RT_ERR_RUNTIME);
+        } else if (json_path) {
+            st = rt_write_file_atomic(json_path, j.buf, j.len);
+            if (st)
+                rc = rt_cli_fail(st);
         } else {
             fputs(j.buf, stdout);
         }

@@ -163,6 +163,13 @@ def check_bvhjson():
             fail("bvh --json: builder %r, expected %r" % (j.get("builder"), builder))
         if not j.get("triangles", 0) > 0 or not j.get("nodes", 0) >= 2 * j.get("triangles", 0) - 1:
             fail("bvh --json: %d nodes for %d triangles" % (j.get("nodes", 0), j.get("triangles", 0)))
+        path = os.path.join(work, "bvh_%s.json" % builder)
+        run(["bvh", "builtin:cornell", "--builder", builder, "--json=" + path])
+        try:
+            if json.load(open(path)).get("builder") != builder:
+                fail("%s: builder is not %s" % (path, builder))
+        except (OSError, ValueError) as e:
+            fail("bvh --json=FILE: %s" % e)
         print("bvh --json %s: %d triangles, %d nodes, depth %d, sah %.3f, %.1f us median"
               % (builder, j.get("triangles", 0), j.get("nodes", 0), j.get("depth", 0), j.get("sah", 0.0),
                  j.get("build_us_median", 0.0)))
