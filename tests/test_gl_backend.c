@@ -146,6 +146,11 @@ static void selftest(rt_gl *gl)
     CHECK(info->max_compute_ssbo_blocks >= 8, "%d compute SSBO blocks", info->max_compute_ssbo_blocks);
     CHECK(info->max_work_group_count[0] >= 65535, "%d groups", info->max_work_group_count[0]);
     CHECK(info->timer_bits > 0, "timer bits %d", info->timer_bits);
+    CHECK(rt_gl_has_extension(gl, "GL_ARB_compute_shader"), "GL_ARB_compute_shader not listed");
+    CHECK(rt_gl_require_extension(gl, "GL_RT_no_such_extension") == RT_ERR_RUNTIME &&
+              strstr(rt_last_error(), "GL_RT_no_such_extension"),
+          "missing extension: %s", rt_last_error());
+    printf("  missing extension -> %s\n", rt_last_error());
 
     rt_gl_program *prog = NULL;
     rt_status st = rt_gl_program_create(gl, "shaders/selftest.comp", NULL, &prog);
