@@ -4,122 +4,11 @@
  * wrong expectations), compile errors in original positions, and the one-line errors for a
  * missing library, a bad platform name and an oversized buffer. */
 #include "rt_gl.h"
-#include "rt_glsl_source.h"
 #include "core/kernels/selftest.h"
 #include "rt_test.h"
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-/* ---- TEMPORARY private copy of rt_glsl_expand / rt_glsl_translate_log / rt_glsl_source_free:
- * the kernels helper implements backend_gl/rt_glsl_source.c; delete this block once main has it. */
-typedef struct tmp_buf {
-    char *p;
-    size_t len, cap;
-} tmp_buf;
-
-static void tmp_put(tmp_buf *b, const char *s, size_t n)
-{
-    if (b->len + n + 1 > b->cap) {
-        b->cap = (b->len + n + 1) * 2;
-        b->p = realloc(b->p, b->cap);
-    }
-    memcpy(b->p + b->len, s, n);
-    b->len += n;
-    b->p[b->len] = '\0';
-}
-
-static rt_status tmp_expand_file(const char *root, const char *rel, rt_glsl_source *src, tmp_buf *out)
-{
-    for (int k = 0; k < src->num_files; ++k)
-        if (!strcmp(src->files[k], rel))
-            return RT_OK;
-    char path[2048];
-    snprintf(path, sizeof path, "%s/%s", root, rel);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return rt_fail(RT_ERR_INPUT, "%s: cannot open", path);
-    int k = src->num_files++;
-    src->files = realloc(src->files, sizeof(char *) * (size_t)src->num_files);
-    src->files[k] = strdup(rel);
-    char line[4096], dir[64];
-    snprintf(dir, sizeof dir, "#line 1 %d\n", k);
-    tmp_put(out, dir, strlen(dir));
-    for (int n = 1; fgets(line, sizeof line, f); ++n) {
-        const char *s = line;
-        while (*s == ' ' || *s == '\t')
-            ++s;
-        const char *a = strchr(s, '"'), *z = a ? strchr(a + 1, '"') : NULL;
-        if (!strncmp(s, "#include", 8) && z) { /* <...> includes sit in the C-only branch */
-            /* relative to the including file's folder if it is there, else to the root */
-            char inc[1024], probe[3200];
-            const char *slash = strrchr(rel, '/');
-            snprintf(inc, sizeof inc, "%.*s%.*s", slash ? (int)(slash - rel + 1) : 0, rel, (int)(z - a - 1), a + 1);
-            snprintf(probe, sizeof probe, "%s/%s", root, inc);
-            FILE *t = fopen(probe, "rb");
-            if (t)
-                fclose(t);
-            else
-                snprintf(inc, sizeof inc, "%.*s", (int)(z - a - 1), a + 1);
-            rt_status st = tmp_expand_file(root, inc, src, out);
-            if (st != RT_OK) {
-                fclose(f);
-                return st;
-            }
-            snprintf(dir, sizeof dir, "#line %d %d\n", n + 1, k);
-            tmp_put(out, dir, strlen(dir));
-        } else {
-            tmp_put(out, line, strlen(line));
-        }
-    }
-    fclose(f);
-    return RT_OK;
-}
-
-rt_status rt_glsl_expand(const char *root, const char *entry, const char *defines, rt_glsl_source *out)
-{
-    memset(out, 0, sizeof *out);
-    tmp_buf b = {0};
-    const char *prelude = "#version 450\n#define RT_GLSL 1\n";
-    tmp_put(&b, prelude, strlen(prelude));
-    if (defines)
-        tmp_put(&b, defines, strlen(defines));
-    out->files = malloc(sizeof(char *));
-    out->files[0] = strdup("<prelude>");
-    out->num_files = 1;
-    rt_status st = tmp_expand_file(root, entry, out, &b);
-    out->text = b.p;
-    return st;
-}
-
-void rt_glsl_source_free(rt_glsl_source *src)
-{
-    for (int k = 0; k < src->num_files; ++k)
-        free(src->files[k]);
-    free(src->files);
-    free(src->text);
-    memset(src, 0, sizeof *src);
-}
-
-char *rt_glsl_translate_log(const rt_glsl_source *src, const char *log)
-{
-    tmp_buf b = {0};
-    tmp_put(&b, "", 0);
-    for (const char *p = log; *p;) {
-        int k, n, used = 0;
-        if ((p == log || p[-1] == '\n' || p[-1] == ' ') && sscanf(p, "%d:%d%n", &k, &n, &used) == 2 && k >= 0 &&
-            k < src->num_files) {
-            char pos[1200];
-            snprintf(pos, sizeof pos, "%s:%d", src->files[k], n);
-            tmp_put(&b, pos, strlen(pos));
-            p += used;
-        } else {
-            tmp_put(&b, p++, 1);
-        }
-    }
-    return b.p;
-}
-/* ---- end of the temporary copy */
 
 /* Deterministic scene buffers for the self-test, from the kernel's own hash. */
 enum { NUM_NODES = 13, NUM_TRIS = 7, NUM_INSTANCES = 3 };
@@ -257,6 +146,11 @@ static void selftest(rt_gl *gl)
     CHECK(info->max_compute_ssbo_blocks >= 8, "%d compute SSBO blocks", info->max_compute_ssbo_blocks);
     CHECK(info->max_work_group_count[0] >= 65535, "%d groups", info->max_work_group_count[0]);
     CHECK(info->timer_bits > 0, "timer bits %d", info->timer_bits);
+    CHECK(rt_gl_has_extension(gl, "GL_ARB_compute_shader"), "GL_ARB_compute_shader not listed");
+    CHECK(rt_gl_require_extension(gl, "GL_RT_no_such_extension") == RT_ERR_RUNTIME &&
+              strstr(rt_last_error(), "GL_RT_no_such_extension"),
+          "missing extension: %s", rt_last_error());
+    printf("  missing extension -> %s\n", rt_last_error());
 
     rt_gl_program *prog = NULL;
     rt_status st = rt_gl_program_create(gl, "shaders/selftest.comp", NULL, &prog);
