@@ -4,10 +4,11 @@
  *
  * The pipeline (paper Section 3.3, Figure 10), one kernel per pass, each a function of one pixel:
  *   gbuffer   full resolution, ray cast from the camera          -> b_gbuf      (RtGBufferTexel)
- *   indirect  lo resolution (width/scale x height/scale); pixel (lx, ly) continues the G-buffer
- *             sample at (lx*scale, ly*scale); demodulated radiance -> b_lowres    (float[4])
- *   up rows   width x lo_height: joint-bilateral along rows      -> b_rows      (float[4])
- *   up cols   width x height: joint-bilateral along columns      -> b_upsampled (float[4])
+ *   indirect  lo resolution (lo_width = ceil(width/scale) x lo_height = ceil(height/scale));
+ *             pixel (lx, ly) continues the G-buffer sample at (lx*scale, ly*scale);
+ *             demodulated radiance (indirect.h), w = 1 for a hit, 0 for a miss -> b_lowres (float[4])
+ *   up rows   width x lo_height: upsampling along rows (upsample.h) -> b_rows   (float[4], w: valid)
+ *   up cols   width x height: upsampling along columns        -> b_upsampled (float[4], w: valid)
  *   compose   emission + remodulated indirect, linear radiance   -> b_color     (float[4])
  * At scale 1 the upsampling passes are skipped and b_upsampled aliases b_lowres. */
 #ifndef RT_KERNELS_RENDER_LAYOUT_H
@@ -42,15 +43,23 @@ RT_STRUCT_END(RtTexture)
 #define RT_WRAP_CLAMP 1u
 #define RT_WRAP_MIRROR 2u
 
-/* Shading attributes of a unique mesh: its triangles' vertex indices start at index_offset in
- * b_indices (3 per prim id, in prim id order), vertices at vertex_offset in b_normals (3 floats
- * each) and b_uvs (2 floats each). Meshes without normals or uvs upload none (flags). */
+/* Shading attributes of a unique mesh (one per rt_mesh, indexed by RtInstance.mesh). Its
+ * triangles start at index_offset in b_indices, 4 uints per prim id in prim id order: the three
+ * vertex indices and the submesh (the glTF primitive, which selects the material; a hit carries
+ * only (inst, prim)). Vertex i's object-space position is b_positions[3 * (vertex_offset + i) ..],
+ * its normal b_normals[3 * (normal_offset + i) ..] and its uv b_uvs[2 * (uv_offset + i) ..];
+ * meshes without normals or uvs (or whose materials sample no texture) upload none (flags). */
 RT_STRUCT_BEGIN(RtMeshAttr)
     uint index_offset;
     uint vertex_offset;
+    uint normal_offset;
+    uint uv_offset;
     uint flags;
+    uint num_vertices;
+    uint num_prims;
     uint pad0;
 RT_STRUCT_END(RtMeshAttr)
+#define RT_MESH_INDEX_STRIDE 4u
 #define RT_MESH_HAS_NORMALS 1u
 #define RT_MESH_HAS_UVS 2u
 
@@ -87,7 +96,8 @@ RT_STRUCT_END(RtFrame)
 #define RT_UPSAMPLE_JOINT_BILATERAL 2u
 
 /* One full-resolution G-buffer sample. A miss has inst = prim = RT_INVALID_ID, depth = +inf,
- * emission = the environment. depth is the camera ray's t (view-space depth). */
+ * emission = the environment, every other field 0. depth is the camera ray's t (view-space
+ * depth). */
 RT_STRUCT_BEGIN(RtGBufferTexel)
     float pos[3];
     float depth;
@@ -99,6 +109,10 @@ RT_STRUCT_BEGIN(RtGBufferTexel)
     float metallic;
     float emission[3];    /* emitted radiance, linear */
     float roughness;
+    float bary_u;         /* the hit's barycentrics (RtHit.u, .v): later passes re-resolve the */
+    float bary_v;         /* hit (material.h rt_shade_hit) without tracing it again */
+    uint pad0;
+    uint pad1;
 RT_STRUCT_END(RtGBufferTexel)
 
 #ifdef RT_GLSL
@@ -114,12 +128,14 @@ layout(std430, binding = 12) buffer RtGBufBuf { RtGBufferTexel b_gbuf[]; };
 layout(std430, binding = 13) buffer RtLowresBuf { vec4 b_lowres[]; };
 layout(std430, binding = 14) buffer RtRowsBuf { vec4 b_rows[]; };
 layout(std430, binding = 15) buffer RtUpsampledBuf { vec4 b_upsampled[]; };
+layout(std430, binding = 16) readonly buffer RtPositionsBuf { float b_positions[]; };
 #define RT_MATERIAL(kg, i) b_materials[(i)]
 #define RT_INST_MATERIAL(kg, i) b_inst_materials[(i)]
 #define RT_TEXTURE(kg, i) b_textures[(i)]
 #define RT_TEXEL(kg, i) b_texels[(i)]
 #define RT_MESH_ATTR(kg, i) b_mesh_attrs[(i)]
 #define RT_INDEX(kg, i) b_indices[(i)]
+#define RT_POSITION_F(kg, i) b_positions[(i)]
 #define RT_NORMAL_F(kg, i) b_normals[(i)]
 #define RT_UV_F(kg, i) b_uvs[(i)]
 #define RT_GBUF(kg, i) b_gbuf[(i)]
@@ -134,6 +150,7 @@ typedef struct RtRenderData {
     const uint *texels;
     const RtMeshAttr *mesh_attrs;
     const uint *indices;
+    const float *positions;
     const float *normals;
     const float *uvs;
     const RtGBufferTexel *gbuf; /* inputs of later passes; each pass's output is written by the backend */
@@ -147,6 +164,7 @@ typedef struct RtRenderData {
 #define RT_TEXEL(kg, i) ((kg)->render->texels[(i)])
 #define RT_MESH_ATTR(kg, i) ((kg)->render->mesh_attrs[(i)])
 #define RT_INDEX(kg, i) ((kg)->render->indices[(i)])
+#define RT_POSITION_F(kg, i) ((kg)->render->positions[(i)])
 #define RT_NORMAL_F(kg, i) ((kg)->render->normals[(i)])
 #define RT_UV_F(kg, i) ((kg)->render->uvs[(i)])
 #define RT_GBUF(kg, i) ((kg)->render->gbuf[(i)])
@@ -158,11 +176,13 @@ RT_STATIC_ASSERT(sizeof(vec4) == 16, "vec4 is std430's vec4");
 RT_STATIC_ASSERT(sizeof(RtMaterial) == 48, "RtMaterial");
 RT_STATIC_ASSERT(offsetof(RtMaterial, roughness) == 32, "RtMaterial.roughness");
 RT_STATIC_ASSERT(sizeof(RtTexture) == 16, "RtTexture");
-RT_STATIC_ASSERT(sizeof(RtMeshAttr) == 16, "RtMeshAttr");
+RT_STATIC_ASSERT(sizeof(RtMeshAttr) == 32, "RtMeshAttr");
+RT_STATIC_ASSERT(offsetof(RtMeshAttr, flags) == 16, "RtMeshAttr.flags");
 RT_STATIC_ASSERT(sizeof(RtFrame) == 128, "RtFrame");
 RT_STATIC_ASSERT(offsetof(RtFrame, env) == 64, "RtFrame.env");
 RT_STATIC_ASSERT(offsetof(RtFrame, sigma_spatial) == 96, "RtFrame.sigma_spatial");
-RT_STATIC_ASSERT(sizeof(RtGBufferTexel) == 80, "RtGBufferTexel");
+RT_STATIC_ASSERT(sizeof(RtGBufferTexel) == 96, "RtGBufferTexel");
+RT_STATIC_ASSERT(offsetof(RtGBufferTexel, bary_u) == 80, "RtGBufferTexel.bary_u");
 RT_STATIC_ASSERT(offsetof(RtGBufferTexel, inst) == 28, "RtGBufferTexel.inst");
 RT_STATIC_ASSERT(offsetof(RtGBufferTexel, prim) == 44, "RtGBufferTexel.prim");
 RT_STATIC_ASSERT(offsetof(RtGBufferTexel, roughness) == 76, "RtGBufferTexel.roughness");

@@ -1,0 +1,92 @@
+/* indirect.h - the indirect illumination pass: the paper's I = A I' + E, pure path tracing.
+ *
+ * Low-resolution pixel (lx, ly) continues the G-buffer sample at (lx*scale, ly*scale) (its
+ * primary hit is re-resolved from the texel's (inst, prim, barycentrics), no second trace).
+ * f.spp paths, each of at most B = f.bounces surface interactions after the primary hit: at each
+ * vertex the BSDF (material.h) picks a direction and a weight, the ray is spawned (spawn.h) and
+ * the emission of the surface it reaches (or the environment, ending the path) is added with the
+ * path's throughput. So B = 0 gives 0 (the image is the G-buffer's emission only) and B = 1
+ * gives the emission of the surfaces (or env) seen from the primary hit after one bounce.
+ * No next-event estimation (emitters are found only by hitting them; both backends stay one
+ * code path) and no Russian roulette (bounce counts mean what they say).
+ *
+ * Random numbers (rng.h): pixel = ly * lo_width + lx, sample = path index, bounce = the vertex
+ * (0: the primary hit), dimensions RT_DIM_LOBE, RT_DIM_DIR_U, RT_DIM_DIR_V; seed = f.seed.
+ *
+ * DEMODULATED: the first weight (the primary hit's BSDF sample weight, base colour for Lambert
+ * and F G2/G1 for the metal lobe) is divided per channel by rt_demod_factor(albedo) =
+ * max(albedo, RT_DEMOD_MIN) (material.h), and compose.h multiplies by the same factor of the same
+ * G-buffer albedo: at scale 1 the composed image is the un-demodulated estimate up to rounding,
+ * and at scale 2 texture detail of the primary hit stays at full resolution.
+ * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss).
+ *
+ * No RT_PRECISE locals here: every operation is inside an RT_PRECISE helper (v3_*, rt_div, ...),
+ * and glslang's precise propagation through these loop-carried values takes exponential memory
+ * (a precise local in the path loop exhausted 4 GiB in glslangValidator 12). */
+#ifndef RT_KERNELS_INDIRECT_H
+#define RT_KERNELS_INDIRECT_H
+#include "render_layout.h"
+#include "traverse.h"
+#include "rng.h"
+#include "camera.h"
+#include "material.h"
+#include "spawn.h"
+#include "gbuffer.h"
+
+RT_FN vec4 rt_indirect_pixel(RT_KG kg, RtFrame f, uint lx, uint ly)
+{
+    uint x = rt_minu(lx * f.scale, f.width - 1u);
+    uint y = rt_minu(ly * f.scale, f.height - 1u);
+    RtGBufferTexel g = RT_GBUF(kg, y * f.width + x);
+    if (g.inst == RT_INVALID_ID)
+        return make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
+    if (f.bounces == 0u)
+        return make_vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    RtRay cam = rt_camera_ray(f, x, y);
+    RtShadePoint sp0 = rt_shade_hit(kg, cam, rt_gbuffer_hit(g));
+    vec3 wo0 = v3_neg(rt_normalize3(cam.dir));
+    vec3 demod = rt_demod_factor(make_vec3(g.albedo[0], g.albedo[1], g.albedo[2]));
+    vec3 env = make_vec3(f.env[0], f.env[1], f.env[2]);
+    uint pixel = ly * f.lo_width + lx;
+    RtTraceStats st;
+    st.nodes = 0u;
+    st.boxes = 0u;
+    st.tris = 0u;
+    vec3 sum = make_vec3(0.0f, 0.0f, 0.0f);
+    for (uint s = 0u; s < f.spp; ++s) {
+        RtShadePoint sp = sp0;
+        vec3 wo = wo0;
+        uint from_inst = g.inst;
+        uint from_prim = g.prim;
+        vec3 thr = make_vec3(1.0f, 1.0f, 1.0f);
+        vec3 radiance = make_vec3(0.0f, 0.0f, 0.0f);
+        for (uint b = 0u; b < f.bounces; ++b) {
+            float ul = rt_rng_float(pixel, s, b, RT_DIM_LOBE, f.seed);
+            float u1 = rt_rng_float(pixel, s, b, RT_DIM_DIR_U, f.seed);
+            float u2 = rt_rng_float(pixel, s, b, RT_DIM_DIR_V, f.seed);
+            RtBsdfSample bs = rt_bsdf_sample(sp.surf, sp.ns, sp.ng, wo, ul, u1, u2);
+            vec3 w = bs.weight;
+            if (b == 0u)
+                w = make_vec3(rt_div(w.x, demod.x), rt_div(w.y, demod.y), rt_div(w.z, demod.z));
+            thr = v3_mul(thr, w);
+            if (!(v3_max_comp(thr) > 0.0f))
+                break;
+            RtRay ray = rt_spawn_ray(sp.pos, sp.err, sp.ng, bs.dir);
+            RtHit hit = rt_trace_spawned(kg, ray, from_inst, from_prim, RT_REF(st));
+            if (hit.inst == RT_INVALID_ID) {
+                radiance = v3_add(radiance, v3_mul(thr, env));
+                break;
+            }
+            sp = rt_shade_hit(kg, ray, hit);
+            radiance = v3_add(radiance, v3_mul(thr, sp.surf.emission));
+            wo = v3_neg(bs.dir);
+            from_inst = hit.inst;
+            from_prim = hit.prim;
+        }
+        sum = v3_add(sum, radiance);
+    }
+    vec3 mean = v3_scale(sum, rt_rcp(rt_uint_to_float(f.spp)));
+    return make_vec4(mean.x, mean.y, mean.z, 1.0f);
+}
+
+#endif

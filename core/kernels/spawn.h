@@ -1,0 +1,115 @@
+/* spawn.h - the ONE place where a secondary ray leaves a surface.
+ *
+ * The hit point is reconstructed from the barycentrics in object space, p_obj = (1-u-v) v0 +
+ * u v1 + v v2, and moved to world space, p = M p_obj + T (skipped for RT_INST_IDENTITY). Its
+ * float error is bounded per component, in the spirit of Waechter and Binder (Ray Tracing Gems,
+ * ch. 6) and pbrt-v3 (sec. 3.9), by a multiple of the magnitudes the sums went through:
+ *   e_obj   = |1-u-v| |v0| + |u| |v1| + |v| |v2|          (componentwise)
+ *   e_world = |M| e_obj + |T|                              (|M|: elementwise absolute matrix)
+ *   err     = RT_SPAWN_REL * e_world
+ * |M| |p_obj| + |T| rather than |p| because the transform can cancel: a point far from its
+ * object's origin mapped near the world origin carries the error of the large terms. The same
+ * bound also covers the intersector's own error (its edge functions work on v_i - org, of the
+ * same magnitudes) and the world-space copies of the triangles in a flattened tree (rounded from
+ * the same M v + T). RT_SPAWN_REL = 2^-17, i.e. 128 units of float rounding (2^-24): about ten
+ * times the sum of the operation counts, as margin; tests/test_shading.c shoots rays off random
+ * triangles at scales 1e-4 .. 1e4 under random instance transforms and finds no self-hit.
+ *
+ * The origin is moved along the geometric normal, towards the side the new direction goes, by
+ * d = dot(err, |ng|) (the error's extent along ng), then each component is pushed one more float
+ * away (the addition itself rounds). And a small check: if the closest hit is still the (inst,
+ * prim) just left (a ray leaving a plane cannot meet it again), the query is repeated once with
+ * tmin just past that t. */
+#ifndef RT_KERNELS_SPAWN_H
+#define RT_KERNELS_SPAWN_H
+#include "layout.h"
+#include "traverse.h"
+
+#define RT_SPAWN_REL 7.62939453125e-06f /* 2^-17 */
+
+RT_FN RT_PRECISE vec3 rt_inst_point_to_world(RtInstance inst, vec3 p)
+{
+    if ((inst.flags & RT_INST_IDENTITY) != 0u)
+        return p;
+    RT_PRECISE float x = inst.object_to_world[0] * p.x + inst.object_to_world[1] * p.y + inst.object_to_world[2] * p.z + inst.object_to_world[3];
+    RT_PRECISE float y = inst.object_to_world[4] * p.x + inst.object_to_world[5] * p.y + inst.object_to_world[6] * p.z + inst.object_to_world[7];
+    RT_PRECISE float z = inst.object_to_world[8] * p.x + inst.object_to_world[9] * p.y + inst.object_to_world[10] * p.z + inst.object_to_world[11];
+    return make_vec3(x, y, z);
+}
+
+/* A normal (or any covector) to world space: the inverse transpose of the object->world linear
+ * part, which is the transpose of world_to_object's. Not normalised. */
+RT_FN RT_PRECISE vec3 rt_inst_normal_to_world(RtInstance inst, vec3 n)
+{
+    if ((inst.flags & RT_INST_IDENTITY) != 0u)
+        return n;
+    RT_PRECISE float x = inst.world_to_object[0] * n.x + inst.world_to_object[4] * n.y + inst.world_to_object[8] * n.z;
+    RT_PRECISE float y = inst.world_to_object[1] * n.x + inst.world_to_object[5] * n.y + inst.world_to_object[9] * n.z;
+    RT_PRECISE float z = inst.world_to_object[2] * n.x + inst.world_to_object[6] * n.y + inst.world_to_object[10] * n.z;
+    return make_vec3(x, y, z);
+}
+
+/* e_obj of the header comment */
+RT_FN RT_PRECISE vec3 rt_spawn_obj_magnitude(float u, float v, vec3 v0, vec3 v1, vec3 v2)
+{
+    RT_PRECISE float w = rt_absf(1.0f - u - v);
+    RT_PRECISE float au = rt_absf(u);
+    RT_PRECISE float av = rt_absf(v);
+    return v3_add(v3_add(v3_scale(v3_abs(v0), w), v3_scale(v3_abs(v1), au)), v3_scale(v3_abs(v2), av));
+}
+
+/* err of the header comment, for a point whose object-space magnitude is e_obj */
+RT_FN RT_PRECISE vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
+{
+    if ((inst.flags & RT_INST_IDENTITY) != 0u)
+        return v3_scale(e_obj, RT_SPAWN_REL);
+    RT_PRECISE float x = rt_absf(inst.object_to_world[0]) * e_obj.x + rt_absf(inst.object_to_world[1]) * e_obj.y + rt_absf(inst.object_to_world[2]) * e_obj.z + rt_absf(inst.object_to_world[3]);
+    RT_PRECISE float y = rt_absf(inst.object_to_world[4]) * e_obj.x + rt_absf(inst.object_to_world[5]) * e_obj.y + rt_absf(inst.object_to_world[6]) * e_obj.z + rt_absf(inst.object_to_world[7]);
+    RT_PRECISE float z = rt_absf(inst.object_to_world[8]) * e_obj.x + rt_absf(inst.object_to_world[9]) * e_obj.y + rt_absf(inst.object_to_world[10]) * e_obj.z + rt_absf(inst.object_to_world[11]);
+    return v3_scale(make_vec3(x, y, z), RT_SPAWN_REL);
+}
+
+/* the next float after x towards +inf (up) or -inf; x finite */
+RT_FN RT_PRECISE float rt_next_float(float x, bool up)
+{
+    if (x == 0.0f)
+        return up ? rt_as_float(0x00800000u) : rt_as_float(0x80800000u); /* +-smallest normal: GPUs flush denormals */
+    uint b = rt_as_uint(x);
+    bool away = (x > 0.0f) == up;
+    return rt_as_float(away ? b + 1u : b - 1u);
+}
+
+/* The origin for a ray leaving point p (error bound err) with geometric normal ng (unit) in
+ * direction dir. */
+RT_FN RT_PRECISE vec3 rt_spawn_origin(vec3 p, vec3 err, vec3 ng, vec3 dir)
+{
+    RT_PRECISE float d = v3_dot(v3_abs(ng), err);
+    RT_PRECISE vec3 n = v3_dot(ng, dir) < 0.0f ? v3_neg(ng) : ng;
+    RT_PRECISE vec3 o = v3_add(p, v3_scale(n, d));
+    if (n.x != 0.0f)
+        o.x = rt_next_float(o.x, n.x > 0.0f);
+    if (n.y != 0.0f)
+        o.y = rt_next_float(o.y, n.y > 0.0f);
+    if (n.z != 0.0f)
+        o.z = rt_next_float(o.z, n.z > 0.0f);
+    return o;
+}
+
+RT_FN RtRay rt_spawn_ray(vec3 p, vec3 err, vec3 ng, vec3 dir)
+{
+    return rt_make_ray(rt_spawn_origin(p, err, ng, dir), dir, 0.0f, rt_inf());
+}
+
+/* Closest hit of a spawned ray, ignoring the (inst, prim) it left (see the header comment). */
+RT_FN RtHit rt_trace_spawned(RT_KG kg, RtRay ray, uint from_inst, uint from_prim, RT_INOUT(RtTraceStats) stats)
+{
+    RtHit h = rt_trace_closest(kg, ray, stats);
+    if (h.inst == from_inst && h.prim == from_prim) {
+        RtRay again = ray;
+        again.tmin = rt_next_float(h.t, true);
+        h = rt_trace_closest(kg, again, stats);
+    }
+    return h;
+}
+
+#endif
