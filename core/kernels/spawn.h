@@ -13,7 +13,9 @@
  * same magnitudes) and the world-space copies of the triangles in a flattened tree (rounded from
  * the same M v + T). RT_SPAWN_REL = 2^-17, i.e. 128 units of float rounding (2^-24): about ten
  * times the sum of the operation counts, as margin; tests/test_shading.c shoots rays off random
- * triangles at scales 1e-4 .. 1e4 under random instance transforms and finds no self-hit.
+ * triangles at scales 1e-4 .. 1e4 under random instance transforms (grazing directions
+ * included) and finds no self-hit; measured there, 1 unit (2^-24) still self-hits (73 of 15k
+ * rays) and 2 units do not, so the margin is 64x.
  *
  * The origin is moved along the geometric normal, towards the side the new direction goes, by
  * d = dot(err, |ng|) (the error's extent along ng), then each component is pushed one more float
