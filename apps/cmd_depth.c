@@ -1,12 +1,9 @@
 /* cmd_depth.c - `ropetrace depth`: ray-casts the scene's camera into a depth image or, with
  * --heatmap, an image of the nodes each pixel's ray visited. The main job until the renderer
  * exists. */
-#define RT_TRAVERSE_STATS 1 /* the heat map reads the traversal's node counter */
 #include "rt_cli.h"
 #include "core/kernels/traverse.h"
-#ifdef RT_HAVE_OIIO
 #include "io/rt_image.h"
-#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -118,10 +115,6 @@ int rt_cmd_depth(int argc, char **argv)
         return rt_cli_usage("depth", optind >= argc ? "no SCENE given" : "more than one SCENE given");
     if (!outp)
         return rt_cli_usage("depth", "-o OUT.png is required");
-#ifndef RT_HAVE_OIIO
-    rt_fail(RT_ERR_RUNTIME, "%s: this build has no image output (RT_WITH_OIIO=OFF)", outp);
-    return rt_cli_fail(RT_ERR_RUNTIME);
-#else
     rt_scene *scene = NULL;
     rt_status st = rt_cli_load_scene(argv[optind], o.quiet, &scene);
     if (st)
@@ -198,5 +191,4 @@ done:
         rt_accel_release(accel);
     rt_scene_release(scene);
     return rc;
-#endif
 }
