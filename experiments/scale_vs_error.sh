@@ -5,7 +5,8 @@
 #
 # usage: experiments/scale_vs_error.sh [BUILD_DIR [OUT.md]]
 #   env: SIZE (640x360) SPP (16) BOUNCES (2) RUNS (5) SCENES (default: builtin:cornell and every
-#        .glb/.gltf under ../shared/scenes) THREADS (all cores)
+#        .glb/.gltf under ../shared/scenes) THREADS (all cores) ENV (R,G,B environment radiance;
+#        default: the scene's, black, so scenes without emitters render black and compare equal)
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../build}
@@ -16,6 +17,7 @@ spp=${SPP:-16}
 bounces=${BOUNCES:-2}
 runs=${RUNS:-5}
 threads=${THREADS:-$(nproc)}
+env_opt=${ENV:+--env $ENV}
 shared=$(cd "$here/../.." && pwd)/shared/scenes
 if [ -z "${SCENES:-}" ]; then
     SCENES="builtin:cornell $(find "$shared" -name '*.glb' -o -name '*.gltf' | sort | tr '\n' ' ')"
@@ -28,7 +30,7 @@ median_ms() {
     scene=$1 scale=$2
     for i in $(seq "$runs"); do
         "$exe" render "$scene" --size "$size" --spp "$spp" --bounces "$bounces" \
-            --indirect-scale "$scale" --threads "$threads" --quiet \
+            --indirect-scale "$scale" --threads "$threads" --quiet $env_opt \
             --stats "$tmp/s.json" -o "$tmp/s$scale.png" >/dev/null
         /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["timings"]["render_ms"])' "$tmp/s.json"
     done | sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'
@@ -37,7 +39,8 @@ median_ms() {
 {
     echo "# Indirect light at full vs half resolution (CPU backend)"
     echo
-    echo "$size, $spp spp, $bounces bounces, joint-bilateral upsampling, seed 0, $threads threads;"
+    echo "$size, $spp spp, $bounces bounces, joint-bilateral upsampling, seed 0, $threads threads,"
+    echo "environment ${ENV:-of the scene (black)};"
     echo "render time = the five passes (median of $runs runs; scene loading and BVH build excluded);"
     echo "diff = \`ropetrace diff\` of the scale 2 image against the scale 1 image (8-bit sRGB,"
     echo "percent of 255; over N %: share of pixels with a channel off by more than N % of 255)."
