@@ -6,11 +6,11 @@
  *   gbuffer   full resolution, ray cast from the camera          -> b_gbuf      (RtGBufferTexel)
  *   indirect  lo resolution (lo_width = ceil(width/scale) x lo_height = ceil(height/scale));
  *             pixel (lx, ly) continues the G-buffer sample at (lx*scale, ly*scale);
- *             demodulated radiance (indirect.h), w = 1 for a hit, 0 for a miss -> b_lowres (float[4])
- *   up rows   width x lo_height: upsampling along rows (upsample.h) -> b_rows   (float[4], w: valid)
- *   up cols   width x height: upsampling along columns        -> b_upsampled (float[4], w: valid)
- *   compose   emission + remodulated indirect, linear radiance   -> b_color     (float[4])
- * At scale 1 the upsampling passes are skipped and b_upsampled aliases b_lowres. */
+ *             demodulated radiance (indirect.h), w = 1 for a hit, 0 for a miss -> RT_LOWRES (float[4])
+ *   up rows   width x lo_height: upsampling along rows (upsample.h) -> RT_ROWS (float[4], w: valid)
+ *   up cols   width x height: upsampling along columns        -> RT_UPSAMPLED (float[4], w: valid)
+ *   compose   emission + remodulated indirect, linear radiance   -> b_images at b_bases.color (GL) (float[4])
+ * At scale 1 the upsampling passes are skipped and RT_UPSAMPLED is the RT_LOWRES image. */
 #ifndef RT_KERNELS_RENDER_LAYOUT_H
 #define RT_KERNELS_RENDER_LAYOUT_H
 #include "layout.h"
@@ -46,8 +46,8 @@ RT_STRUCT_END(RtTexture)
 /* Shading attributes of a unique mesh (one per rt_mesh, indexed by RtInstance.mesh). Its
  * triangles start at index_offset in b_indices, 4 uints per prim id in prim id order: the three
  * vertex indices and the submesh (the glTF primitive, which selects the material; a hit carries
- * only (inst, prim)). Vertex i's object-space position is b_positions[3 * (vertex_offset + i) ..],
- * its normal b_normals[3 * (normal_offset + i) ..] and its uv b_uvs[2 * (uv_offset + i) ..];
+ * only (inst, prim)). Vertex i's object-space position is RT_POSITION_F(kg, 3 * (vertex_offset + i) ..),
+ * its normal RT_NORMAL_F(kg, 3 * (normal_offset + i) ..) and its uv RT_UV_F(kg, 2 * (uv_offset + i) ..);
  * meshes without normals or uvs (or whose materials sample no texture) upload none (flags). */
 RT_STRUCT_BEGIN(RtMeshAttr)
     uint index_offset;
@@ -115,6 +115,22 @@ RT_STRUCT_BEGIN(RtGBufferTexel)
     uint pad1;
 RT_STRUCT_END(RtGBufferTexel)
 
+/* GL allows only 16 active storage blocks per compute shader (llvmpipe and NVIDIA alike), and
+ * a declared block counts even when a pass does not use it. So in GLSL the three vertex-attribute
+ * arrays share one block (b_vfloats) and the three float4 pass images share another (b_images),
+ * each array at a base offset given in RtBufferBases; the C side keeps separate pointers. The
+ * macros hide the difference, so kernels read the same element either way. */
+RT_STRUCT_BEGIN(RtBufferBases)
+    uint positions; /* in b_vfloats */
+    uint normals;
+    uint uvs;
+    uint lowres;    /* in b_images */
+    uint rows;
+    uint upsampled;
+    uint color;     /* compose's output, written by the entry point only */
+    uint pad0;
+RT_STRUCT_END(RtBufferBases)
+
 #ifdef RT_GLSL
 layout(std430, binding = 4) readonly buffer RtMaterialsBuf { RtMaterial b_materials[]; };
 layout(std430, binding = 5) readonly buffer RtInstMaterialsBuf { uint b_inst_materials[]; };
@@ -122,26 +138,23 @@ layout(std430, binding = 6) readonly buffer RtTexturesBuf { RtTexture b_textures
 layout(std430, binding = 7) readonly buffer RtTexelsBuf { uint b_texels[]; };
 layout(std430, binding = 8) readonly buffer RtMeshAttrsBuf { RtMeshAttr b_mesh_attrs[]; };
 layout(std430, binding = 9) readonly buffer RtIndicesBuf { uint b_indices[]; };
-layout(std430, binding = 10) readonly buffer RtNormalsBuf { float b_normals[]; };
-layout(std430, binding = 11) readonly buffer RtUvsBuf { float b_uvs[]; };
-layout(std430, binding = 12) buffer RtGBufBuf { RtGBufferTexel b_gbuf[]; };
-layout(std430, binding = 13) buffer RtLowresBuf { vec4 b_lowres[]; };
-layout(std430, binding = 14) buffer RtRowsBuf { vec4 b_rows[]; };
-layout(std430, binding = 15) buffer RtUpsampledBuf { vec4 b_upsampled[]; };
-layout(std430, binding = 16) readonly buffer RtPositionsBuf { float b_positions[]; };
+layout(std430, binding = 10) readonly buffer RtVFloatsBuf { float b_vfloats[]; };
+layout(std430, binding = 11) buffer RtGBufBuf { RtGBufferTexel b_gbuf[]; };
+layout(std430, binding = 12) buffer RtImagesBuf { vec4 b_images[]; };
+layout(std430, binding = 13) readonly buffer RtConstsBuf { RtFrame b_frame; RtBufferBases b_bases; };
 #define RT_MATERIAL(kg, i) b_materials[(i)]
 #define RT_INST_MATERIAL(kg, i) b_inst_materials[(i)]
 #define RT_TEXTURE(kg, i) b_textures[(i)]
 #define RT_TEXEL(kg, i) b_texels[(i)]
 #define RT_MESH_ATTR(kg, i) b_mesh_attrs[(i)]
 #define RT_INDEX(kg, i) b_indices[(i)]
-#define RT_POSITION_F(kg, i) b_positions[(i)]
-#define RT_NORMAL_F(kg, i) b_normals[(i)]
-#define RT_UV_F(kg, i) b_uvs[(i)]
+#define RT_POSITION_F(kg, i) b_vfloats[b_bases.positions + (i)]
+#define RT_NORMAL_F(kg, i) b_vfloats[b_bases.normals + (i)]
+#define RT_UV_F(kg, i) b_vfloats[b_bases.uvs + (i)]
 #define RT_GBUF(kg, i) b_gbuf[(i)]
-#define RT_LOWRES(kg, i) b_lowres[(i)]
-#define RT_ROWS(kg, i) b_rows[(i)]
-#define RT_UPSAMPLED(kg, i) b_upsampled[(i)]
+#define RT_LOWRES(kg, i) b_images[b_bases.lowres + (i)]
+#define RT_ROWS(kg, i) b_images[b_bases.rows + (i)]
+#define RT_UPSAMPLED(kg, i) b_images[b_bases.upsampled + (i)]
 #else
 typedef struct RtRenderData {
     const RtMaterial *materials;
@@ -176,6 +189,7 @@ RT_STATIC_ASSERT(sizeof(vec4) == 16, "vec4 is std430's vec4");
 RT_STATIC_ASSERT(sizeof(RtMaterial) == 48, "RtMaterial");
 RT_STATIC_ASSERT(offsetof(RtMaterial, roughness) == 32, "RtMaterial.roughness");
 RT_STATIC_ASSERT(sizeof(RtTexture) == 16, "RtTexture");
+RT_STATIC_ASSERT(sizeof(RtBufferBases) == 32, "RtBufferBases");
 RT_STATIC_ASSERT(sizeof(RtMeshAttr) == 32, "RtMeshAttr");
 RT_STATIC_ASSERT(offsetof(RtMeshAttr, flags) == 16, "RtMeshAttr.flags");
 RT_STATIC_ASSERT(sizeof(RtFrame) == 128, "RtFrame");
