@@ -1,7 +1,7 @@
 /* compose.h - the final image, and its 8-bit tone map.
  *
  * Compose (linear radiance, for EXR): colour = G-buffer emission + RT_UPSAMPLED.rgb *
- * rt_demod_factor(G-buffer albedo) (material.h: max(albedo, RT_DEMOD_MIN) per channel, the
+ * rt_demod_factor(G-buffer albedo) (demod.h: max(albedo, RT_DEMOD_MIN) per channel, the
  * factor indirect.h divided by); a miss is its emission (the environment) alone. w = 1.
  *
  * Tone map (PNG): no exposure or curve: clamp each channel to [0, 1] (NaN -> 0), then the exact
@@ -13,7 +13,7 @@
 #define RT_KERNELS_COMPOSE_H
 #include "render_layout.h"
 #include "mathx.h"
-#include "material.h"
+#include "demod.h"
 
 RT_FN vec4 rt_compose_pixel(RT_KG kg, RtFrame f, uint x, uint y)
 {

@@ -20,7 +20,7 @@
  * the shading hemisphere (l.z <= 0), or a view below it, ends the path (weight 0).
  * Emission is two-sided, as is every surface (glTF doubleSided is not consulted).
  *
- * Demodulation (indirect.h, compose.h): the expected weight of a scattering event at a surface
+ * Demodulation (demod.h; indirect.h, compose.h): the expected weight of a scattering event at a surface
  * is base colour for both lobes when F ~ F0, so the indirect term is stored divided by
  * rt_demod_factor(albedo) = max(albedo, RT_DEMOD_MIN) per channel, and compose multiplies it back
  * by the same factor computed from the same G-buffer albedo. */
@@ -32,9 +32,9 @@
 #include "sampling.h"
 #include "texture.h"
 #include "spawn.h"
+#include "demod.h"
 
 #define RT_MIN_ROUGHNESS 0.045f
-#define RT_DEMOD_MIN 0.001f
 
 RT_STRUCT_BEGIN(RtSurface)
     vec3 albedo;     /* base colour, linear */
@@ -85,7 +85,7 @@ RT_FN RtSurface rt_material_eval(RT_KG kg, uint material, vec2 uv)
     return s;
 }
 
-RT_FN RT_PRECISE vec3 rt_vertex3(RT_KG kg, bool normals, uint offset, uint i)
+RT_FN vec3 rt_vertex3(RT_KG kg, bool normals, uint offset, uint i)
 {
     uint b = 3u * (offset + i);
     if (normals)
@@ -93,7 +93,7 @@ RT_FN RT_PRECISE vec3 rt_vertex3(RT_KG kg, bool normals, uint offset, uint i)
     return make_vec3(RT_POSITION_F(kg, b), RT_POSITION_F(kg, b + 1u), RT_POSITION_F(kg, b + 2u));
 }
 
-RT_FN RT_PRECISE vec2 rt_vertex_uv(RT_KG kg, uint offset, uint i)
+RT_FN vec2 rt_vertex_uv(RT_KG kg, uint offset, uint i)
 {
     uint b = 2u * (offset + i);
     return make_vec2(RT_UV_F(kg, b), RT_UV_F(kg, b + 1u));
@@ -150,18 +150,14 @@ RT_FN RtShadePoint rt_shade_hit(RT_KG kg, RtRay ray, RtHit hit)
     return sp;
 }
 
-RT_FN RT_PRECISE vec3 rt_demod_factor(vec3 albedo)
-{
-    return v3_max(albedo, make_vec3(RT_DEMOD_MIN, RT_DEMOD_MIN, RT_DEMOD_MIN));
-}
-
 /* Schlick's Fresnel: F0 + (1 - F0) (1 - c)^5 */
-RT_FN RT_PRECISE vec3 rt_fresnel_schlick(vec3 f0, float c)
+RT_FN vec3 rt_fresnel_schlick(vec3 f0, float c)
 {
     RT_PRECISE float m = 1.0f - rt_clampf(c, 0.0f, 1.0f);
     RT_PRECISE float m2 = m * m;
     RT_PRECISE float m5 = m2 * m2 * m;
-    return v3_add(f0, v3_scale(v3_sub(make_vec3(1.0f, 1.0f, 1.0f), f0), m5));
+    RT_PRECISE vec3 f = v3_add(f0, v3_scale(v3_sub(make_vec3(1.0f, 1.0f, 1.0f), f0), m5));
+    return f;
 }
 
 /* The GGX lobe in the local frame: reflected direction and weight F G2 / G1 (zero: path ends). */

@@ -17,23 +17,24 @@
 #include "numeric.h"
 #include "srgb_tables.h"
 
-RT_FN RT_PRECISE float rt_floorf(float x)
+RT_FN float rt_floorf(float x)
 {
     /* |x| >= 2^23 (and inf, NaN): already integral; converting would overflow the int */
     if (!(rt_absf(x) < 8388608.0f))
         return x;
     RT_PRECISE float t = rt_int_to_float(rt_float_to_int(x)); /* toward zero */
-    return t > x ? t - 1.0f : t;
+    RT_PRECISE float r = t > x ? t - 1.0f : t;
+    return r;
 }
 
 /* x - floor(x), in [0, 1) (exact) */
-RT_FN RT_PRECISE float rt_fractf(float x)
+RT_FN float rt_fractf(float x)
 {
     RT_PRECISE float f = x - rt_floorf(x);
     return f < 1.0f ? f : 0.0f;
 }
 
-RT_FN RT_PRECISE float rt_exp(float x)
+RT_FN float rt_exp(float x)
 {
     if (x < -87.0f)
         return 0.0f;
@@ -56,7 +57,8 @@ RT_FN RT_PRECISE float rt_exp(float x)
     p = p * r + 1.0f;
     /* 2^k, k in [-126, 127]: build the exponent field directly */
     RT_PRECISE float scale = rt_as_float(rt_float_to_uint(kf + 127.0f) << 23u);
-    return p * scale;
+    RT_PRECISE float e = p * scale;
+    return e;
 }
 
 /* (cos, sin) of 2*pi*u for any finite u. */
@@ -87,7 +89,7 @@ RT_FN vec2 rt_cos_sin_2pi(float u)
     return make_vec2(s, -c);
 }
 
-RT_FN RT_PRECISE float rt_powu(float x, uint n)
+RT_FN float rt_powu(float x, uint n)
 {
     RT_PRECISE float r = 1.0f;
     RT_PRECISE float b = x;
@@ -102,8 +104,8 @@ RT_FN RT_PRECISE float rt_powu(float x, uint n)
 }
 
 /* sRGB EOTF of an 8-bit code, and code / 255, both correctly rounded. */
-RT_FN RT_PRECISE float rt_srgb8_to_linear(uint c) { return rt_srgb8_table[c & 255u]; }
-RT_FN RT_PRECISE float rt_unorm8_to_float(uint c) { return rt_unorm8_table[c & 255u]; }
+RT_FN float rt_srgb8_to_linear(uint c) { return rt_srgb8_table[c & 255u]; }
+RT_FN float rt_unorm8_to_float(uint c) { return rt_unorm8_table[c & 255u]; }
 
 /* The 8-bit sRGB code of a linear value: clamp to [0, 1] (NaN -> 0), then round(255 * OETF(x))
  * evaluated exactly: the number of thresholds EOTF((k + 0.5) / 255) that x reaches, found by an
@@ -120,18 +122,24 @@ RT_FN uint rt_linear_to_srgb8(float x)
 }
 
 /* vector helpers on top of numeric.h */
-RT_FN RT_PRECISE float rt_length3(vec3 v) { return rt_sqrt(v3_dot(v, v)); }
+RT_FN float rt_length3(vec3 v) { return rt_sqrt(v3_dot(v, v)); }
 /* v / |v|; the zero vector stays zero (no NaN) */
-RT_FN RT_PRECISE vec3 rt_normalize3(vec3 v)
+RT_FN vec3 rt_normalize3(vec3 v)
 {
     RT_PRECISE float d = v3_dot(v, v);
     if (!(d > 0.0f))
         return make_vec3(0.0f, 0.0f, 0.0f);
     return v3_scale(v, rt_rsqrt(d));
 }
-RT_FN RT_PRECISE vec3 rt_lerp3(vec3 a, vec3 b, float t)
+RT_FN vec3 rt_lerp3(vec3 a, vec3 b, float t)
 {
     return v3_add(a, v3_scale(v3_sub(b, a), t));
+}
+/* acc + a * w, componentwise */
+RT_FN vec4 rt_v4_madd(vec4 acc, vec4 a, float w)
+{
+    RT_PRECISE vec4 r = make_vec4(acc.x + a.x * w, acc.y + a.y * w, acc.z + a.z * w, acc.w + a.w * w);
+    return r;
 }
 
 #endif

@@ -33,9 +33,10 @@ RT_FN uint rt_rng_uint(uint pixel, uint sample_id, uint bounce, uint dim, uint s
     return h;
 }
 
-RT_FN RT_PRECISE float rt_rng_float(uint pixel, uint sample_id, uint bounce, uint dim, uint seed)
+RT_FN float rt_rng_float(uint pixel, uint sample_id, uint bounce, uint dim, uint seed)
 {
-    return rt_uint_to_float(rt_rng_uint(pixel, sample_id, bounce, dim, seed) >> 8u) * 5.9604644775390625e-08f;
+    RT_PRECISE float r = rt_uint_to_float(rt_rng_uint(pixel, sample_id, bounce, dim, seed) >> 8u) * 5.9604644775390625e-08f;
+    return r;
 }
 
 /* The dimensions one bounce consumes (sampling.h / material.h). */

@@ -27,58 +27,72 @@ RT_FN RtOnb rt_onb_from_normal(vec3 n)
     RT_PRECISE float sgn = rt_copysignf(1.0f, n.z);
     RT_PRECISE float a = -rt_rcp(sgn + n.z);
     RT_PRECISE float b = n.x * n.y * a;
+    RT_PRECISE vec3 t = make_vec3(1.0f + sgn * n.x * n.x * a, sgn * b, -sgn * n.x);
+    RT_PRECISE vec3 bt = make_vec3(b, sgn + n.y * n.y * a, -n.y);
     RtOnb o;
-    o.t = make_vec3(1.0f + sgn * n.x * n.x * a, sgn * b, -sgn * n.x);
-    o.b = make_vec3(b, sgn + n.y * n.y * a, -n.y);
+    o.t = t;
+    o.b = bt;
     o.n = n;
     return o;
 }
 
-RT_FN RT_PRECISE vec3 rt_onb_to_world(RtOnb o, vec3 v)
+RT_FN vec3 rt_onb_to_world(RtOnb o, vec3 v)
 {
     return v3_add(v3_add(v3_scale(o.t, v.x), v3_scale(o.b, v.y)), v3_scale(o.n, v.z));
 }
 
-RT_FN RT_PRECISE vec3 rt_onb_to_local(RtOnb o, vec3 v)
+RT_FN vec3 rt_onb_to_local(RtOnb o, vec3 v)
 {
     return make_vec3(v3_dot(v, o.t), v3_dot(v, o.b), v3_dot(v, o.n));
 }
 
 /* Cosine-weighted direction in the local hemisphere z >= 0 from u1, u2 in [0, 1). */
-RT_FN RT_PRECISE vec3 rt_sample_cosine(float u1, float u2)
+RT_FN vec3 rt_sample_cosine(float u1, float u2)
 {
     RT_PRECISE float r = rt_sqrt(u1);
     vec2 cs = rt_cos_sin_2pi(u2);
     RT_PRECISE float z = rt_sqrt(rt_maxf(0.0f, 1.0f - u1));
-    return make_vec3(r * cs.x, r * cs.y, z);
+    RT_PRECISE vec3 l = make_vec3(r * cs.x, r * cs.y, z);
+    return l;
 }
 
-RT_FN RT_PRECISE float rt_pdf_cosine(vec3 l) { return rt_maxf(l.z, 0.0f) * RT_INV_PI; }
+RT_FN float rt_pdf_cosine(vec3 l)
+{
+    RT_PRECISE float p = rt_maxf(l.z, 0.0f) * RT_INV_PI;
+    return p;
+}
 
 /* GGX NDF D(h) for a local half vector h (unit). */
-RT_FN RT_PRECISE float rt_ggx_d(vec3 h, float alpha)
+RT_FN float rt_ggx_d(vec3 h, float alpha)
 {
     RT_PRECISE float a2 = alpha * alpha;
     RT_PRECISE float xy = h.x * h.x + h.y * h.y;
     RT_PRECISE float k = rt_div(xy, a2) + h.z * h.z;
-    return rt_rcp(RT_PI * a2 * k * k);
+    RT_PRECISE float den = RT_PI * a2 * k * k;
+    RT_PRECISE float d = rt_rcp(den);
+    return d;
 }
 
 /* Smith's Lambda for GGX: (sqrt(1 + alpha^2 tan^2 theta) - 1) / 2; 0 at the pole. */
-RT_FN RT_PRECISE float rt_ggx_lambda(vec3 v, float alpha)
+RT_FN float rt_ggx_lambda(vec3 v, float alpha)
 {
     RT_PRECISE float z2 = v.z * v.z;
     RT_PRECISE float xy = v.x * v.x + v.y * v.y;
     if (!(z2 > 0.0f))
         return rt_inf();
     RT_PRECISE float a2t2 = alpha * alpha * rt_div(xy, z2);
-    return 0.5f * (rt_sqrt(1.0f + a2t2) - 1.0f);
+    RT_PRECISE float lambda = 0.5f * (rt_sqrt(1.0f + a2t2) - 1.0f);
+    return lambda;
 }
 
-RT_FN RT_PRECISE float rt_ggx_g1(vec3 v, float alpha) { return rt_rcp(1.0f + rt_ggx_lambda(v, alpha)); }
+RT_FN float rt_ggx_g1(vec3 v, float alpha)
+{
+    RT_PRECISE float g = rt_rcp(1.0f + rt_ggx_lambda(v, alpha));
+    return g;
+}
 
 /* A visible normal for the local view direction v (v.z > 0) from u1, u2 in [0, 1). */
-RT_FN RT_PRECISE vec3 rt_sample_ggx_vndf(vec3 v, float alpha, float u1, float u2)
+RT_FN vec3 rt_sample_ggx_vndf(vec3 v, float alpha, float u1, float u2)
 {
     /* the view direction in the hemisphere configuration (alpha = 1) */
     RT_PRECISE vec3 vh = rt_normalize3(make_vec3(alpha * v.x, alpha * v.y, v.z));
@@ -97,25 +111,31 @@ RT_FN RT_PRECISE vec3 rt_sample_ggx_vndf(vec3 v, float alpha, float u1, float u2
     RT_PRECISE float pz = rt_sqrt(rt_maxf(0.0f, 1.0f - p1 * p1 - p2 * p2));
     RT_PRECISE vec3 nh = v3_add(v3_add(v3_scale(t1, p1), v3_scale(t2, p2)), v3_scale(vh, pz));
     /* back to the ellipsoid configuration */
-    return rt_normalize3(make_vec3(alpha * nh.x, alpha * nh.y, rt_maxf(0.0f, nh.z)));
+    RT_PRECISE vec3 ne = make_vec3(alpha * nh.x, alpha * nh.y, rt_maxf(0.0f, nh.z));
+    RT_PRECISE vec3 m = rt_normalize3(ne);
+    return m;
 }
 
 /* mirror v about the unit normal h: 2 (v.h) h - v */
-RT_FN RT_PRECISE vec3 rt_reflect_about(vec3 v, vec3 h)
+RT_FN vec3 rt_reflect_about(vec3 v, vec3 h)
 {
-    return v3_sub(v3_scale(h, 2.0f * v3_dot(v, h)), v);
+    RT_PRECISE float s = 2.0f * v3_dot(v, h);
+    RT_PRECISE vec3 l = v3_sub(v3_scale(h, s), v);
+    return l;
 }
 
 /* pdf (solid angle) of the reflected direction l when h is drawn by rt_sample_ggx_vndf for v:
  * D_v(h) / (4 v.h) with D_v(h) = G1(v) max(0, v.h) D(h) / v.z. */
-RT_FN RT_PRECISE float rt_pdf_ggx_vndf_reflect(vec3 v, vec3 l, float alpha)
+RT_FN float rt_pdf_ggx_vndf_reflect(vec3 v, vec3 l, float alpha)
 {
     RT_PRECISE vec3 h = rt_normalize3(v3_add(v, l));
     RT_PRECISE float vh = v3_dot(v, h);
     if (!(vh > 0.0f) || !(v.z > 0.0f) || !(h.z > 0.0f))
         return 0.0f;
     RT_PRECISE float dv = rt_div(rt_ggx_g1(v, alpha) * vh * rt_ggx_d(h, alpha), v.z);
-    return rt_div(dv, 4.0f * vh);
+    RT_PRECISE float vh4 = 4.0f * vh;
+    RT_PRECISE float p = rt_div(dv, vh4);
+    return p;
 }
 
 #endif

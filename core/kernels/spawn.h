@@ -29,7 +29,7 @@
 
 #define RT_SPAWN_REL 7.62939453125e-06f /* 2^-17 */
 
-RT_FN RT_PRECISE vec3 rt_inst_point_to_world(RtInstance inst, vec3 p)
+RT_FN vec3 rt_inst_point_to_world(RtInstance inst, vec3 p)
 {
     if ((inst.flags & RT_INST_IDENTITY) != 0u)
         return p;
@@ -41,7 +41,7 @@ RT_FN RT_PRECISE vec3 rt_inst_point_to_world(RtInstance inst, vec3 p)
 
 /* A normal (or any covector) to world space: the inverse transpose of the object->world linear
  * part, which is the transpose of world_to_object's. Not normalised. */
-RT_FN RT_PRECISE vec3 rt_inst_normal_to_world(RtInstance inst, vec3 n)
+RT_FN vec3 rt_inst_normal_to_world(RtInstance inst, vec3 n)
 {
     if ((inst.flags & RT_INST_IDENTITY) != 0u)
         return n;
@@ -52,7 +52,7 @@ RT_FN RT_PRECISE vec3 rt_inst_normal_to_world(RtInstance inst, vec3 n)
 }
 
 /* e_obj of the header comment */
-RT_FN RT_PRECISE vec3 rt_spawn_obj_magnitude(float u, float v, vec3 v0, vec3 v1, vec3 v2)
+RT_FN vec3 rt_spawn_obj_magnitude(float u, float v, vec3 v0, vec3 v1, vec3 v2)
 {
     RT_PRECISE float w = rt_absf(1.0f - u - v);
     RT_PRECISE float au = rt_absf(u);
@@ -61,7 +61,7 @@ RT_FN RT_PRECISE vec3 rt_spawn_obj_magnitude(float u, float v, vec3 v0, vec3 v1,
 }
 
 /* err of the header comment, for a point whose object-space magnitude is e_obj */
-RT_FN RT_PRECISE vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
+RT_FN vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
 {
     if ((inst.flags & RT_INST_IDENTITY) != 0u)
         return v3_scale(e_obj, RT_SPAWN_REL);
@@ -72,7 +72,7 @@ RT_FN RT_PRECISE vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
 }
 
 /* the next float after x towards +inf (up) or -inf; x finite */
-RT_FN RT_PRECISE float rt_next_float(float x, bool up)
+RT_FN float rt_next_float(float x, bool up)
 {
     if (x == 0.0f)
         return up ? rt_as_float(0x00800000u) : rt_as_float(0x80800000u); /* +-smallest normal: GPUs flush denormals */
@@ -83,7 +83,7 @@ RT_FN RT_PRECISE float rt_next_float(float x, bool up)
 
 /* The origin for a ray leaving point p (error bound err) with geometric normal ng (unit) in
  * direction dir. */
-RT_FN RT_PRECISE vec3 rt_spawn_origin(vec3 p, vec3 err, vec3 ng, vec3 dir)
+RT_FN vec3 rt_spawn_origin(vec3 p, vec3 err, vec3 ng, vec3 dir)
 {
     RT_PRECISE float d = v3_dot(v3_abs(ng), err);
     RT_PRECISE vec3 n = v3_dot(ng, dir) < 0.0f ? v3_neg(ng) : ng;

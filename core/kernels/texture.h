@@ -17,13 +17,8 @@
 #include "render_layout.h"
 #include "mathx.h"
 
-RT_FN RT_PRECISE vec4 rt_v4_madd(vec4 acc, vec4 a, float w)
-{
-    return make_vec4(acc.x + a.x * w, acc.y + a.y * w, acc.z + a.z * w, acc.w + a.w * w);
-}
-
 /* A texture coordinate wrapped into [0, 1] (repeat: [0, 1)). */
-RT_FN RT_PRECISE float rt_tex_wrap(float c, uint mode)
+RT_FN float rt_tex_wrap(float c, uint mode)
 {
     if (!rt_isfinite(c))
         return 0.0f;
@@ -31,7 +26,8 @@ RT_FN RT_PRECISE float rt_tex_wrap(float c, uint mode)
         return rt_clampf(c, 0.0f, 1.0f);
     if (mode == RT_WRAP_MIRROR) {
         RT_PRECISE float m = c - 2.0f * rt_floorf(c * 0.5f); /* [0, 2] */
-        return m > 1.0f ? rt_maxf(2.0f - m, 0.0f) : m;
+        RT_PRECISE float r = m > 1.0f ? rt_maxf(2.0f - m, 0.0f) : m;
+        return r;
     }
     return rt_fractf(c);
 }

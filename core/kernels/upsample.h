@@ -35,42 +35,51 @@
 #define RT_KERNELS_UPSAMPLE_H
 #include "render_layout.h"
 #include "mathx.h"
-#include "texture.h"
 
 RT_FN bool rt_gbuf_is_hit(RtGBufferTexel g) { return g.inst != RT_INVALID_ID; }
 
-RT_FN RT_PRECISE float rt_upsample_spatial(RtFrame f, uint d)
+RT_FN float rt_upsample_spatial(RtFrame f, uint d)
 {
     RT_PRECISE float a = rt_div(2.0f * rt_uint_to_float(d), f.sigma_spatial);
-    return rt_exp(-(a * a));
+    RT_PRECISE float e = -(a * a);
+    RT_PRECISE float r = rt_exp(e);
+    return r;
 }
 
-RT_FN RT_PRECISE float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
+RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
 {
     RT_PRECISE float dz = p.depth - q.depth;
     RT_PRECISE float tol = f.sigma_depth * p.depth;
     RT_PRECISE float a = tol > 0.0f ? rt_div(dz, tol) : (dz == 0.0f ? 0.0f : 1.0e4f);
     RT_PRECISE float nd = p.ns[0] * q.ns[0] + p.ns[1] * q.ns[1] + p.ns[2] * q.ns[2];
     RT_PRECISE float k = rt_maxf(f.sigma_normal, 0.0f) + 0.5f;
-    return rt_exp(-(a * a)) * rt_powu(rt_maxf(nd, 0.0f), rt_float_to_uint(rt_minf(k, 1024.0f)));
+    RT_PRECISE float e = -(a * a);
+    RT_PRECISE float g = rt_exp(e) * rt_powu(rt_maxf(nd, 0.0f), rt_float_to_uint(rt_minf(k, 1024.0f)));
+    return g;
 }
 
-RT_FN RT_PRECISE float rt_upsample_weight(RtFrame f, RtGBufferTexel p, RtGBufferTexel q, uint d)
+RT_FN float rt_upsample_weight(RtFrame f, RtGBufferTexel p, RtGBufferTexel q, uint d)
 {
-    if (f.upsample == RT_UPSAMPLE_BILINEAR)
-        return d < f.scale ? rt_uint_to_float(f.scale - d) : 0.0f;
-    if (f.upsample == RT_UPSAMPLE_JOINT_BILATERAL)
-        return d <= f.radius ? rt_upsample_spatial(f, d) * rt_upsample_range(f, p, q) : 0.0f;
-    return 0.0f;
+    RT_PRECISE float w = 0.0f;
+    if (f.upsample == RT_UPSAMPLE_BILINEAR && d < f.scale)
+        w = rt_uint_to_float(f.scale - d);
+    if (f.upsample == RT_UPSAMPLE_JOINT_BILATERAL && d <= f.radius)
+        w = rt_upsample_spatial(f, d) * rt_upsample_range(f, p, q);
+    return w;
 }
 
-RT_FN RT_PRECISE vec4 rt_upsample_normalize(vec4 acc, float wsum)
+RT_FN vec4 rt_upsample_normalize(vec4 acc, float wsum)
 {
     RT_PRECISE float r = rt_rcp(wsum);
-    return make_vec4(acc.x * r, acc.y * r, acc.z * r, 1.0f);
+    RT_PRECISE vec4 n = make_vec4(acc.x * r, acc.y * r, acc.z * r, 1.0f);
+    return n;
 }
 
-RT_FN RT_PRECISE float rt_wsum_add(float a, float b) { return a + b; }
+RT_FN float rt_wsum_add(float a, float b)
+{
+    RT_PRECISE float r = a + b;
+    return r;
+}
 
 /* One 1-D pass. rows: output (t, line) from RT_LOWRES row 'line'; otherwise output
  * (line, t) from RT_ROWS column 'line'. */
