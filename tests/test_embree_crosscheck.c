@@ -63,6 +63,14 @@ static void list_add(name_list *l, const char *s)
     l->n++;
 }
 
+static void list_free(name_list *l)
+{
+    for (size_t i = 0; i < l->n; ++i)
+        free(l->v[i]);
+    free(l->v);
+    memset(l, 0, sizeof *l);
+}
+
 static int cmp_str(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -549,6 +557,9 @@ int main(void)
     free(ours);
     free(ref);
     free(any);
+    list_free(&must);
+    list_free(&optional);
+    list_free(&shared);
     return rt_test_finish("test_embree_crosscheck");
 }
 #endif
