@@ -195,10 +195,11 @@ void rt_scene_bounds(const rt_scene *scene, double lo[3], double hi[3])
 
 /* The default camera, used when the file has none:
  *   yfov = 45 degrees, aspect 0 (the image's), up = +Y orthogonalised;
- *   it looks at the centre c of rt_scene_bounds along -d, d = normalize(0, 0.2, 1) (from +Z,
- *   slightly raised);
- *   the bounding sphere (radius r = half the bounds' diagonal) fills the vertical fov with a
- *   margin of 1.1: distance = 1.1 * r / sin(yfov / 2); position = c + distance * d;
+ *   it looks at the centre c of rt_scene_bounds along -d, d = normalize(0.35, 0.5, 1) (from +Z,
+ *   raised about 24 degrees and turned about 19 degrees, so flat scenes such as a town are not
+ *   seen edge-on and boxes show three faces);
+ *   the bounding sphere (radius r = half the bounds' diagonal) just fits the vertical fov:
+ *   distance = r / sin(yfov / 2); position = c + distance * d;
  *   znear = max(1e-4 * distance, 1e-6).
  * An empty scene (r = 0) uses r = 1. */
 void rt_scene_default_camera(rt_scene *scene)
@@ -216,9 +217,9 @@ void rt_scene_default_camera(rt_scene *scene)
     rt_camera *cam = &scene->camera;
     cam->yfov = 45.0 * 3.14159265358979323846 / 180.0;
     cam->aspect = 0.0;
-    double dist = 1.1 * r / sin(0.5 * cam->yfov);
-    double d[3] = {0.0, 0.2, 1.0};
-    double dl = sqrt(d[1] * d[1] + d[2] * d[2]);
+    double dist = r / sin(0.5 * cam->yfov);
+    double d[3] = {0.35, 0.5, 1.0};
+    double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     for (int k = 0; k < 3; ++k) {
         d[k] /= dl;
         cam->position[k] = c[k] + dist * d[k];

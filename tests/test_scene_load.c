@@ -161,18 +161,21 @@ static void test_model_helpers(void)
     CHECK(rt_instance_set_transform(&in, tiny) == 1, "a uniformly small transform refused");
     CHECK(fabs(in.world_to_object[0] - 1e5) < 1e-6 && fabs(in.world_to_object[3] + 1e5) < 1e-6, "inverse of a scale");
 
-    /* default camera: looks at the bounds' centre along -normalize(0, 0.2, 1), sphere fits */
+    /* default camera: looks at the bounds' centre along -normalize(0.35, 0.5, 1), sphere fits */
     rt_scene *s = NULL;
     rt_status ld_ = rt_scene_load("builtin:cornell", &s);
     REQUIRE(ld_ == RT_OK, "cornell");
     rt_scene_default_camera(s);
     const rt_camera *c = &s->camera;
-    double r = 0.5 * sqrt(4.0 + 4.0 + 16.0), dist = 1.1 * r / sin(0.5 * 45.0 * 3.14159265358979323846 / 180.0);
-    double dl = sqrt(1.04);
-    CHECK(fabs(c->position[0]) < 1e-12 && fabs(c->position[1] - (1.0 + dist * 0.2 / dl)) < 1e-9 &&
+    double r = 0.5 * sqrt(4.0 + 4.0 + 16.0), dist = r / sin(0.5 * 45.0 * 3.14159265358979323846 / 180.0);
+    double dl = sqrt(0.35 * 0.35 + 0.25 + 1.0);
+    CHECK(fabs(c->position[0] - dist * 0.35 / dl) < 1e-9 && fabs(c->position[1] - (1.0 + dist * 0.5 / dl)) < 1e-9 &&
               fabs(c->position[2] - (1.0 + dist / dl)) < 1e-9,
           "default camera position %g %g %g", c->position[0], c->position[1], c->position[2]);
-    CHECK(fabs(c->forward[2] + 1.0 / dl) < 1e-12 && c->from_file == 0, "default camera forward");
+    CHECK(fabs(c->forward[2] + 1.0 / dl) < 1e-12 && fabs(c->forward[0] + 0.35 / dl) < 1e-12 && c->from_file == 0,
+          "default camera forward");
+    CHECK(fabs(c->up[0] * c->forward[0] + c->up[1] * c->forward[1] + c->up[2] * c->forward[2]) < 1e-12 && c->up[1] > 0.0,
+          "default camera up orthogonal and upright");
     CHECK(rt_scene_instanced_tris(s) == 14 + 2 * 12 + 4 * 80, "cornell instanced tris %llu",
           (unsigned long long)rt_scene_instanced_tris(s));
     rt_scene_release(s);
