@@ -69,7 +69,7 @@ static int build_room(rt_mesh *m)
         pos[3 * i + 2] = (i & 4) ? 3.0f : -1.0f;
     }
     /* the light panel, 0.02 below the ceiling, facing down */
-    const float lp[4][3] = {{-0.3f, 1.98f, -0.3f}, {0.3f, 1.98f, -0.3f}, {0.3f, 1.98f, 0.3f}, {-0.3f, 1.98f, 0.3f}};
+    const float lp[4][3] = {{-0.5f, 1.98f, -0.1f}, {0.5f, 1.98f, -0.1f}, {0.5f, 1.98f, 0.9f}, {-0.5f, 1.98f, 0.9f}};
     memcpy(&pos[24], lp, sizeof lp);
     static const uint32_t quads[7][5] = {
         /* a, b, c, d, submesh */
@@ -185,7 +185,7 @@ static int build_cornell(rt_scene *s)
     int ok = add_material(s, "white", 0.73f, 0.73f, 0.73f, 0.0f, 1.0f, 0.0f) &&
              add_material(s, "red", 0.65f, 0.05f, 0.05f, 0.0f, 1.0f, 0.0f) &&
              add_material(s, "green", 0.12f, 0.45f, 0.15f, 0.0f, 1.0f, 0.0f) &&
-             add_material(s, "light", 0.78f, 0.78f, 0.78f, 0.0f, 1.0f, 15.0f) &&
+             add_material(s, "light", 0.78f, 0.78f, 0.78f, 0.0f, 1.0f, 6.0f) &&
              add_material(s, "mirror", 0.95f, 0.95f, 0.95f, 1.0f, 0.02f, 0.0f) &&
              add_material(s, "blue", 0.2f, 0.3f, 0.8f, 0.0f, 0.6f, 0.0f) &&
              add_material(s, "gold", 1.0f, 0.78f, 0.34f, 1.0f, 0.3f, 0.0f);

@@ -29,7 +29,9 @@ case "$mode" in
     cmake --build --preset release -j "$jobs"
     mkdir -p out
     ./build/release/ropetrace bvh builtin:cornell
-    ./build/release/ropetrace depth builtin:cornell -o out/cornell_depth.png
+    ./build/release/ropetrace render builtin:cornell --size 640x360 --spp 64 --bounces 2 \
+      -o out/cornell.png -o out/cornell.exr --stats out/cornell.json
+    echo "setup: wrote out/cornell.png, out/cornell.exr (RGB + AOVs) and out/cornell.json"
     ;;
   test)
     cmake --preset ci >/dev/null
