@@ -5,12 +5,15 @@
 #ifdef RT_HAVE_EMBREE
 #include "rt_embree.h"
 #endif
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl_render.h"
+#endif
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST };
+enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST, OPT_GL_PLATFORM };
 
 #define RAY_BYTES 32u
 #define HIT_BYTES 20u
@@ -32,6 +35,8 @@ void rt_help_rays(FILE *out)
             "  --rays IN         ray records\n"
             "  --hits OUT        hit records (written to a temporary file, then renamed)\n"
             "  --backend B       cpu (the roped traversal, default) | embree (the oracle%s)\n"
+            "                    | gl (the roped traversal on the GL compute backend)\n"
+            "  --gl-platform P   gl: osmesa (default; $RT_GL_PLATFORM overrides) | egl\n"
             "  --robust          embree: RTC_SCENE_FLAG_ROBUST\n"
             "  --any-hit         occlusion queries instead of closest hit\n"
             "  --stats           print rays/s and (cpu) nodes visited per ray\n" RT_CLI_ACCEL_HELP
@@ -195,11 +200,12 @@ int rt_cmd_rays(int argc, char **argv)
         {"any-hit", no_argument, 0, OPT_ANY},
         {"stats", no_argument, 0, OPT_STATS},
         {"robust", no_argument, 0, OPT_ROBUST},
+        {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
         {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "rays");
     const char *in = NULL, *outp = NULL;
-    int embree = 0, any = 0, stats = 0, robust = 0, c;
+    int embree = 0, any = 0, stats = 0, robust = 0, gl = 0, gl_platform = 0, c;
     while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
         int r = rt_cli_common_option(&o, c, optarg);
         if (r < 0)
@@ -214,12 +220,25 @@ int rt_cmd_rays(int argc, char **argv)
                 embree = 0;
             else if (strcmp(optarg, "embree") == 0)
                 embree = 1;
+#ifdef RT_HAVE_GL
+            else if (strcmp(optarg, "gl") == 0)
+                gl = 1;
+#endif
             else
                 return rt_cli_usage("rays", "--backend: '%s' is neither cpu nor embree", optarg);
             break;
         case OPT_ANY: any = 1; break;
         case OPT_STATS: stats = 1; break;
         case OPT_ROBUST: robust = 1; break;
+        case OPT_GL_PLATFORM: {
+#ifdef RT_HAVE_GL
+            rt_gl_platform p;
+            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
+                return rt_cli_usage("rays", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
+            gl_platform = (int)p;
+#endif
+            break;
+        }
         default: return rt_cli_bad_option(&o, c, argv);
         }
     }
@@ -285,9 +304,23 @@ int rt_cmd_rays(int argc, char **argv)
             goto done;
         }
         job->kd = rt_accel_kernel_data(accel);
-        t0 = rt_cli_now_us();
-        rt_parallel_for(n, 4096, o.threads, trace_cpu, job);
-        t1 = rt_cli_now_us();
+#ifdef RT_HAVE_GL
+        if (gl) {
+            double gpu_ms = 0.0;
+            st = rt_gl_trace_rays_run((rt_gl_platform)gl_platform, accel, rays, n, any, hits, &job->nodes[0],
+                                      &gpu_ms, NULL, 0);
+            if (st) {
+                rc = rt_cli_fail(st);
+                goto done;
+            }
+            t1 = gpu_ms * 1e3; /* rays/s of the GPU time alone */
+        }
+#endif
+        if (!gl) {
+            t0 = rt_cli_now_us();
+            rt_parallel_for(n, 4096, o.threads, trace_cpu, job);
+            t1 = rt_cli_now_us();
+        }
     }
     st = write_hits(outp, hits, n);
     if (st) {
@@ -303,7 +336,7 @@ int rt_cmd_rays(int argc, char **argv)
             nodes += job->nodes[w];
         double sec = (t1 - t0) * 1e-6;
         printf("rays %zu, %s %zu, backend %s, threads %d, %.3f ms, %.3f Mrays/s", n,
-               any ? "occluded" : "hits", nhit, embree ? "embree" : "cpu", o.threads, sec * 1e3,
+               any ? "occluded" : "hits", nhit, embree ? "embree" : gl ? "gl" : "cpu", o.threads, sec * 1e3,
                sec > 0.0 ? (double)n / sec * 1e-6 : 0.0);
         if (!embree)
             printf(", %.2f nodes/ray (%s)", n ? (double)nodes / (double)n : 0.0,

@@ -5,6 +5,9 @@
 #include "backend_cpu/rt_cpu.h"
 #include "core/rt_render_data.h"
 #include "core/rt_frame.h"
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl_render.h"
+#endif
 #ifdef RT_HAVE_EXR
 #include "io/rt_exr.h"
 #endif
@@ -29,7 +32,9 @@ enum {
     OPT_CAMERA,
     OPT_ENV,
     OPT_STATS,
-    OPT_TILE
+    OPT_TILE,
+    OPT_GL_PLATFORM,
+    OPT_FRAMES
 };
 
 static const char *const g_upsample_names[] = {"nearest", "bilinear", "joint-bilateral"};
@@ -47,7 +52,10 @@ void rt_help_render(FILE *out)
             "a temporary name and renamed, so an earlier file survives an interrupted render.\n\n"
             "options:\n"
             "  -o, --output FILE     .exr or an 8-bit format by extension (.png); repeatable\n"
-            "  --backend cpu         the renderer (only cpu here)\n"
+            "  --backend cpu|gl      the renderer: cpu (default) or the GL compute backend\n"
+            "  --gl-platform P       gl: osmesa (default; $RT_GL_PLATFORM overrides) | egl\n"
+            "  --frames N            gl: render N frames, report per-pass GPU medians of all\n"
+            "                        but the first (default 1)\n"
             "  --size WxH            image size (default 640x360)\n"
             "  --spp N               indirect samples per pixel (default 16)\n"
             "  --bounces B           surface interactions after the primary hit (default 2;\n"
@@ -74,6 +82,9 @@ typedef struct render_opts {
     const char *stats;
     const char *outputs[MAX_OUTPUTS];
     int num_outputs;
+    int gl;               /* --backend gl */
+    int gl_platform;      /* rt_gl_platform; 0: auto */
+    unsigned long frames; /* 0: 1 */
 } render_opts;
 
 static int parse_env(const char *s, float env[3])
@@ -114,6 +125,8 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         {"env", required_argument, 0, OPT_ENV},
         {"stats", required_argument, 0, OPT_STATS},
         {"tile", required_argument, 0, OPT_TILE},
+        {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
+        {"frames", required_argument, 0, OPT_FRAMES},
         {0, 0, 0, 0}};
     int c;
     while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
@@ -130,9 +143,28 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
             r->outputs[r->num_outputs++] = optarg;
             break;
         case OPT_BACKEND:
-            if (strcmp(optarg, "cpu") != 0)
-                return rt_cli_usage("render", "--backend: '%s' is not available here (cpu)", optarg);
+#ifdef RT_HAVE_GL
+            r->gl = strcmp(optarg, "gl") == 0;
+#endif
+            if (strcmp(optarg, "cpu") != 0 && !r->gl)
+                return rt_cli_usage("render", "--backend: '%s' is not available here (cpu%s)", optarg,
+#ifdef RT_HAVE_GL
+                                    ", gl"
+#else
+                                    ""
+#endif
+                );
             break;
+        case OPT_GL_PLATFORM: {
+#ifdef RT_HAVE_GL
+            rt_gl_platform p;
+            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
+                return rt_cli_usage("render", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
+            r->gl_platform = (int)p;
+#endif
+            break;
+        }
+        case OPT_FRAMES: bad = rt_cli_parse_uint("render", "--frames", optarg, 1, 100000, &r->frames); break;
         case OPT_SIZE: bad = rt_cli_parse_size("render", optarg, &r->width, &r->height); break;
         case OPT_SPP: bad = rt_cli_parse_uint("render", "--spp", optarg, 1, 1u << 20, &r->spp); break;
         case OPT_BOUNCES: bad = rt_cli_parse_uint("render", "--bounces", optarg, 0, 64, &r->bounces); break;
@@ -192,8 +224,9 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
 {
     rt_json_printf(j, "{\"scene\": ");
     rt_json_string(j, scene);
+    rt_json_printf(j, ", \"backend\": \"%s\"", r->gl ? "gl" : "cpu");
     rt_json_printf(j,
-                   ", \"backend\": \"cpu\", \"width\": %u, \"height\": %u, \"spp\": %u, "
+                   ", \"width\": %u, \"height\": %u, \"spp\": %u, "
                    "\"bounces\": %u, \"indirect_scale\": %u, \"upsample\": \"%s\", \"seed\": %u, "
                    "\"camera\": %lu, \"env\": [%.9g, %.9g, %.9g], \"threads\": %d, \"tile\": %u, "
                    "\"builder\": \"%s\", \"flatten\": %d}",
@@ -251,7 +284,7 @@ int rt_cmd_render(int argc, char **argv)
     rt_cli_opts o;
     rt_cli_opts_init(&o, "render");
     render_opts r = {640, 360, 16, 2, 2, 0, 0, RT_CPU_DEFAULT_TILE, RT_UPSAMPLE_JOINT_BILATERAL,
-                     0, {0, 0, 0}, NULL, {0}, 0};
+                     0, {0, 0, 0}, NULL, {0}, 0, 0, 0, 1};
     const char *scene_path = NULL;
     int pr = parse_args(argc, argv, &o, &r, &scene_path);
     if (pr < 0) {
@@ -294,7 +327,13 @@ int rt_cmd_render(int argc, char **argv)
         st = rt_frame_make(scene, &fo, &frame);
     }
     double t3 = rt_cli_now_us();
-    if (st == RT_OK) {
+#ifdef RT_HAVE_GL
+    if (st == RT_OK && r.gl) {
+        rt_gl_render_run gr = {(rt_gl_platform)r.gl_platform, (uint32_t)r.frames, 0, o.quiet};
+        st = rt_gl_render_frames(&gr, accel, rdata, &frame, &img, stderr);
+    }
+#endif
+    if (st == RT_OK && !r.gl) {
         rt_cpu_desc cd;
         rt_cpu_desc_default(&cd);
         cd.threads = (uint32_t)o.threads;
@@ -302,7 +341,7 @@ int rt_cmd_render(int argc, char **argv)
         cd.progress = !o.quiet;
         st = rt_cpu_create(&cd, &cpu);
     }
-    if (st == RT_OK) {
+    if (st == RT_OK && !r.gl) {
         RtRenderData view = rt_render_data_view(rdata);
         RtKernelData kd = rt_accel_kernel_data(accel);
         kd.render = &view;
@@ -336,7 +375,7 @@ int rt_cmd_render(int argc, char **argv)
                            : rt_write_file_atomic(r.stats, stats.buf, stats.len);
         }
     }
-    if (st == RT_OK && !o.quiet)
+    if (st == RT_OK && !o.quiet && cpu)
         fprintf(stderr, "render: %ux%u, %u spp, %u bounces, scale %u: %.1f ms (%u threads)\n",
                 frame.width, frame.height, frame.spp, frame.bounces, frame.scale, img.total_ms,
                 rt_cpu_threads(cpu));

@@ -38,7 +38,9 @@ static const rt_gl_layout_member texture_members[] = {
 };
 static const rt_gl_layout_member mesh_attr_members[] = {
     RT_GL_MEMBER(RtMeshAttr, index_offset), RT_GL_MEMBER(RtMeshAttr, vertex_offset),
-    RT_GL_MEMBER(RtMeshAttr, flags),        RT_GL_MEMBER(RtMeshAttr, pad0),
+    RT_GL_MEMBER(RtMeshAttr, normal_offset), RT_GL_MEMBER(RtMeshAttr, uv_offset),
+    RT_GL_MEMBER(RtMeshAttr, flags),        RT_GL_MEMBER(RtMeshAttr, num_vertices),
+    RT_GL_MEMBER(RtMeshAttr, num_prims),    RT_GL_MEMBER(RtMeshAttr, pad0),
 };
 static const rt_gl_layout_member gbuffer_members[] = {
     RT_GL_ARRAY_MEMBER(RtGBufferTexel, pos),    RT_GL_MEMBER(RtGBufferTexel, depth),
@@ -46,6 +48,23 @@ static const rt_gl_layout_member gbuffer_members[] = {
     RT_GL_ARRAY_MEMBER(RtGBufferTexel, ns),     RT_GL_MEMBER(RtGBufferTexel, prim),
     RT_GL_ARRAY_MEMBER(RtGBufferTexel, albedo), RT_GL_MEMBER(RtGBufferTexel, metallic),
     RT_GL_ARRAY_MEMBER(RtGBufferTexel, emission), RT_GL_MEMBER(RtGBufferTexel, roughness),
+    RT_GL_MEMBER(RtGBufferTexel, bary_u),       RT_GL_MEMBER(RtGBufferTexel, bary_v),
+    RT_GL_MEMBER(RtGBufferTexel, pad0),         RT_GL_MEMBER(RtGBufferTexel, pad1),
+};
+/* RtFrame is not a buffer of render_layout.h: the pass entry points (shaders/NAME.comp) read it as
+ * "RtFrame b_frame;" at binding 17. */
+static const rt_gl_layout_member frame_members[] = {
+    RT_GL_ARRAY_MEMBER(RtFrame, cam_pos),   RT_GL_MEMBER(RtFrame, width),
+    RT_GL_ARRAY_MEMBER(RtFrame, cam_fwd),   RT_GL_MEMBER(RtFrame, height),
+    RT_GL_ARRAY_MEMBER(RtFrame, cam_right), RT_GL_MEMBER(RtFrame, lo_width),
+    RT_GL_ARRAY_MEMBER(RtFrame, cam_up),    RT_GL_MEMBER(RtFrame, lo_height),
+    RT_GL_ARRAY_MEMBER(RtFrame, env),       RT_GL_MEMBER(RtFrame, seed),
+    RT_GL_MEMBER(RtFrame, spp),             RT_GL_MEMBER(RtFrame, bounces),
+    RT_GL_MEMBER(RtFrame, scale),           RT_GL_MEMBER(RtFrame, flags),
+    RT_GL_MEMBER(RtFrame, sigma_spatial),   RT_GL_MEMBER(RtFrame, sigma_depth),
+    RT_GL_MEMBER(RtFrame, sigma_normal),    RT_GL_MEMBER(RtFrame, upsample),
+    RT_GL_MEMBER(RtFrame, radius),          RT_GL_MEMBER(RtFrame, tile_x0),
+    RT_GL_MEMBER(RtFrame, tile_y0),         RT_GL_MEMBER(RtFrame, pad0),
 };
 
 /* One line per struct the GPU reads; the variables are those layout.h / render_layout.h declare. */
@@ -58,6 +77,7 @@ const rt_gl_layout_struct rt_gl_layout_kernels[] = {
     RT_GL_LAYOUT(RtTexture, "b_textures", 1, texture_members),
     RT_GL_LAYOUT(RtMeshAttr, "b_mesh_attrs", 1, mesh_attr_members),
     RT_GL_LAYOUT(RtGBufferTexel, "b_gbuf", 1, gbuffer_members),
+    RT_GL_LAYOUT(RtFrame, "b_frame", 0, frame_members),
 };
 const int rt_gl_layout_kernels_count = (int)(sizeof rt_gl_layout_kernels / sizeof rt_gl_layout_kernels[0]);
 

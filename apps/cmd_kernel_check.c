@@ -1,0 +1,130 @@
+/* cmd_kernel_check.c - `ropetrace kernel-check [KERNEL...]`: every shared kernel on the GL
+ * backend and in C over the same generated inputs, compared bit for bit
+ * (backend_gl/rt_gl_kernel_check.h). The command to run after editing a kernel. */
+#include "rt_cli.h"
+#include "rt_kcheck_cli.h"
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl_kernel_check.h"
+#endif
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_SCENES 8
+
+enum { OPT_SCENE = RT_OPT_FIRST_LOCAL, OPT_GL_PLATFORM };
+
+void rt_help_kernel_check(FILE *out)
+{
+    fprintf(out,
+            "usage: ropetrace kernel-check [KERNEL...] [options]\n\n"
+            "Runs each shared kernel of core/kernels/ on the GL backend (the shaders/ entry points)\n"
+            "and in C over the same generated inputs and compares the outputs bit for bit (NaN\n"
+            "equals NaN; rt_div only where operand and result are not denormal). The first\n"
+            "differing element of a kernel is printed with its inputs. Exit status 1 if any output\n"
+            "differs. Run it after editing a kernel.\n\n"
+            "kernels (default: all): numeric intersect slab traverse rng sampling texture gbuffer\n"
+            "  indirect upsample compose (traverse and the passes run on every --scene)\n\n"
+            "options:\n"
+            "  --scene S         a scene for the scene kernels; repeatable (default builtin:cornell)\n"
+            "  --gl-platform P   osmesa (default; $RT_GL_PLATFORM overrides) | egl\n" RT_CLI_ACCEL_HELP
+                RT_CLI_COMMON_HELP);
+}
+
+int rt_cmd_kernel_check(int argc, char **argv)
+{
+    static const struct option longopts[] = {RT_CLI_COMMON_OPTIONS, RT_CLI_ACCEL_OPTIONS,
+                                             {"scene", required_argument, 0, OPT_SCENE},
+                                             {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
+                                             {0, 0, 0, 0}};
+    rt_cli_opts o;
+    rt_cli_opts_init(&o, "kernel-check");
+    const char *scene_paths[MAX_SCENES];
+    int num_scenes = 0, platform = 0, c;
+    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
+        int r = rt_cli_common_option(&o, c, optarg);
+        if (r < 0)
+            return RT_EXIT_USAGE;
+        if (r > 0)
+            continue;
+        switch (c) {
+        case OPT_SCENE:
+            if (num_scenes == MAX_SCENES)
+                return rt_cli_usage("kernel-check", "at most %d scenes", MAX_SCENES);
+            scene_paths[num_scenes++] = optarg;
+            break;
+        case OPT_GL_PLATFORM: {
+#ifdef RT_HAVE_GL
+            rt_gl_platform p;
+            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
+                return rt_cli_usage("kernel-check", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
+            platform = (int)p;
+#endif
+            break;
+        }
+        default: return rt_cli_bad_option(&o, c, argv);
+        }
+    }
+    if (o.help) {
+        rt_help_kernel_check(stdout);
+        return RT_EXIT_OK;
+    }
+#ifndef RT_HAVE_GL
+    (void)platform;
+    rt_fail(RT_ERR_INPUT, "kernel-check: this build has no GL backend");
+    return rt_cli_fail(RT_ERR_INPUT);
+#else
+    for (int i = optind; i < argc; ++i) {
+        int known = 0;
+        for (int j = 0; rt_kcheck_names[j]; ++j)
+            known |= !strcmp(argv[i], rt_kcheck_names[j]);
+        if (!known)
+            return rt_cli_usage("kernel-check", "unknown kernel '%s' (see 'ropetrace help kernel-check')", argv[i]);
+    }
+    if (num_scenes == 0)
+        scene_paths[num_scenes++] = "builtin:cornell";
+    rt_scene *scenes[MAX_SCENES] = {0};
+    rt_accel *accels[MAX_SCENES] = {0};
+    rt_render_data *rds[MAX_SCENES] = {0};
+    rt_kcheck_scene ks[MAX_SCENES];
+    rt_status st = RT_OK;
+    o.accel.build = rt_build_desc_defaults(o.accel.build);
+    for (int i = 0; i < num_scenes && st == RT_OK; ++i) {
+        st = rt_cli_load_scene(scene_paths[i], o.quiet, &scenes[i]);
+        if (st == RT_OK)
+            st = rt_accel_build(scenes[i], &o.accel, &accels[i]);
+        if (st == RT_OK)
+            st = rt_render_data_build(scenes[i], accels[i], &rds[i]);
+        ks[i].name = scene_paths[i];
+        ks[i].scene = scenes[i];
+        ks[i].accel = accels[i];
+        ks[i].rd = rds[i];
+    }
+    rt_gl *gl = NULL;
+    long differ = 0;
+    if (st == RT_OK) {
+        rt_gl_desc desc;
+        rt_gl_desc_init(&desc);
+        desc.platform = (rt_gl_platform)platform;
+        st = rt_gl_create(&desc, &gl);
+    }
+    if (st == RT_OK) {
+        const rt_gl_info *info = rt_gl_get_info(gl);
+        printf("kernel-check: GL %s (%s), %s\n", info->renderer, info->version, info->display);
+        st = rt_gl_kernel_check(gl, (const char *const *)argv + optind, argc - optind, ks, num_scenes, stdout,
+                                &differ);
+    }
+    if (st == RT_OK)
+        printf("kernel-check: %s: %ld differing elements\n", differ ? "FAILED" : "passed", differ);
+    if (gl)
+        rt_gl_release(gl);
+    for (int i = 0; i < num_scenes; ++i) {
+        rt_render_data_release(rds[i]);
+        if (accels[i])
+            rt_accel_release(accels[i]);
+        rt_scene_release(scenes[i]);
+    }
+    if (st != RT_OK)
+        return rt_cli_fail(st);
+    return differ ? RT_EXIT_RUNTIME : RT_EXIT_OK;
+#endif
+}

@@ -1,0 +1,377 @@
+/* gl_render.c - the GL compute renderer (rt_gl_render.h): buffers, the pass sequence, timers. */
+#include "rt_gl_render.h"
+#include <stdlib.h>
+#include <string.h>
+
+enum {
+    BUF_NODES = 0, /* bindings 0..16 are those of layout.h and render_layout.h */
+    BUF_TRIS,
+    BUF_INSTANCES,
+    BUF_HEADER,
+    BUF_MATERIALS,
+    BUF_INST_MATERIALS,
+    BUF_TEXTURES,
+    BUF_TEXELS,
+    BUF_MESH_ATTRS,
+    BUF_INDICES,
+    BUF_NORMALS,
+    BUF_UVS,
+    BUF_GBUF,
+    BUF_LOWRES,
+    BUF_ROWS,
+    BUF_UPSAMPLED,
+    BUF_POSITIONS,
+    BUF_FRAME,
+    BUF_COLOR,
+    BUF_COUNT
+};
+
+static const char *const g_buf_names[BUF_COUNT] = {
+    "nodes", "triangles", "instances", "scene header", "materials", "instance materials",
+    "textures", "texels", "mesh attributes", "indices", "normals", "uvs", "G-buffer",
+    "indirect image", "upsampled rows", "upsampled image", "positions", "frame", "colour image"};
+
+static const char *const g_pass_entry[RT_PASS_COUNT] = {
+    "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
+    "shaders/upsample_cols.comp", "shaders/compose.comp"};
+static const char *const g_pass_name[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose"};
+
+struct rt_gl_renderer {
+    rt_gl *gl;
+    uint32_t tile;
+    rt_gl_program *prog[RT_PASS_COUNT];
+    rt_gl_buffer buf[BUF_COUNT];
+    int layouts_checked;
+    uint64_t scene_bytes;
+    int have_scene;
+    uint32_t img_w, img_h, img_lw, img_lh; /* size the frame images were made for */
+};
+
+static void destroy_images(rt_gl_renderer *r)
+{
+    for (int b = BUF_GBUF; b <= BUF_UPSAMPLED; ++b)
+        rt_gl_buffer_destroy(r->gl, &r->buf[b]);
+    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_COLOR]);
+    r->img_w = r->img_h = r->img_lw = r->img_lh = 0;
+}
+
+static void destroy_scene(rt_gl_renderer *r)
+{
+    for (int b = BUF_NODES; b <= BUF_POSITIONS; ++b)
+        if (b < BUF_GBUF || b > BUF_UPSAMPLED)
+            rt_gl_buffer_destroy(r->gl, &r->buf[b]);
+    r->scene_bytes = 0;
+    r->have_scene = 0;
+}
+
+rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out)
+{
+    *out = NULL;
+    rt_gl_renderer *r = calloc(1, sizeof *r);
+    if (!r)
+        return rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory");
+    r->gl = gl;
+    r->tile = tile ? tile : RT_GL_RENDER_DEFAULT_TILE;
+    rt_status st = RT_OK;
+    for (int p = 0; p < RT_PASS_COUNT && st == RT_OK; ++p) {
+        st = rt_gl_program_create(gl, g_pass_entry[p], NULL, &r->prog[p]);
+        int n = 0;
+        if (st == RT_OK)
+            st = rt_gl_layout_check(r->prog[p], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
+        r->layouts_checked += n;
+    }
+    if (st != RT_OK) {
+        rt_gl_renderer_release(r);
+        return st;
+    }
+    *out = r;
+    return RT_OK;
+}
+
+void rt_gl_renderer_release(rt_gl_renderer *r)
+{
+    if (!r)
+        return;
+    destroy_images(r);
+    destroy_scene(r);
+    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_FRAME]);
+    for (int p = 0; p < RT_PASS_COUNT; ++p)
+        rt_gl_program_release(r->prog[p]);
+    free(r);
+}
+
+int rt_gl_renderer_layouts_checked(const rt_gl_renderer *r) { return r->layouts_checked; }
+uint64_t rt_gl_renderer_scene_bytes(const rt_gl_renderer *r) { return r->scene_bytes; }
+
+static rt_status upload(rt_gl_renderer *r, int b, uint64_t bytes, const void *data)
+{
+    r->scene_bytes += bytes;
+    return rt_gl_buffer_create(r->gl, g_buf_names[b], bytes, data, &r->buf[b]);
+}
+
+rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd)
+{
+    destroy_scene(r);
+    if (accel->num_instances < accel->header.num_instances)
+        return rt_fail(RT_ERR_INPUT, "GL renderer: accel has %u instance records for %u instances",
+                       accel->num_instances, accel->header.num_instances);
+    rt_status st = upload(r, BUF_NODES, (uint64_t)accel->num_nodes * sizeof(RtNode), accel->nodes);
+    if (st == RT_OK)
+        st = upload(r, BUF_TRIS, (uint64_t)accel->num_tris * sizeof(RtTri), accel->tris);
+    if (st == RT_OK)
+        st = upload(r, BUF_INSTANCES, (uint64_t)accel->num_instances * sizeof(RtInstance), accel->instances);
+    if (st == RT_OK)
+        st = upload(r, BUF_HEADER, sizeof accel->header, &accel->header);
+    if (st == RT_OK)
+        st = upload(r, BUF_MATERIALS, rd->materials_bytes, rd->materials);
+    if (st == RT_OK)
+        st = upload(r, BUF_INST_MATERIALS, rd->inst_materials_bytes, rd->inst_materials);
+    if (st == RT_OK)
+        st = upload(r, BUF_TEXTURES, rd->textures_bytes, rd->textures);
+    if (st == RT_OK)
+        st = upload(r, BUF_TEXELS, rd->texels_bytes, rd->texels);
+    if (st == RT_OK)
+        st = upload(r, BUF_MESH_ATTRS, rd->mesh_attrs_bytes, rd->mesh_attrs);
+    if (st == RT_OK)
+        st = upload(r, BUF_INDICES, rd->indices_bytes, rd->indices);
+    if (st == RT_OK)
+        st = upload(r, BUF_POSITIONS, rd->positions_bytes, rd->positions);
+    if (st == RT_OK)
+        st = upload(r, BUF_NORMALS, rd->normals_bytes, rd->normals);
+    if (st == RT_OK)
+        st = upload(r, BUF_UVS, rd->uvs_bytes, rd->uvs);
+    if (st != RT_OK) {
+        destroy_scene(r);
+        return st;
+    }
+    r->have_scene = 1;
+    return RT_OK;
+}
+
+/* The frame's images, made again only when the size changes. */
+static rt_status make_images(rt_gl_renderer *r, const RtFrame *f)
+{
+    if (r->img_w == f->width && r->img_h == f->height && r->img_lw == f->lo_width &&
+        r->img_lh == f->lo_height && r->buf[BUF_GBUF].id)
+        return RT_OK;
+    destroy_images(r);
+    const uint64_t full = (uint64_t)f->width * f->height, lo = (uint64_t)f->lo_width * f->lo_height;
+    rt_status st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_GBUF], full * sizeof(RtGBufferTexel), NULL,
+                                       &r->buf[BUF_GBUF]);
+    if (st == RT_OK)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_LOWRES], lo * sizeof(vec4), NULL, &r->buf[BUF_LOWRES]);
+    if (st == RT_OK && f->scale != 1u)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_ROWS], (uint64_t)f->width * f->lo_height * sizeof(vec4),
+                                 NULL, &r->buf[BUF_ROWS]);
+    if (st == RT_OK && f->scale != 1u)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_UPSAMPLED], full * sizeof(vec4), NULL,
+                                 &r->buf[BUF_UPSAMPLED]);
+    if (st == RT_OK)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_COLOR], full * sizeof(vec4), NULL, &r->buf[BUF_COLOR]);
+    if (st != RT_OK) {
+        destroy_images(r);
+        return st;
+    }
+    r->img_w = f->width;
+    r->img_h = f->height;
+    r->img_lw = f->lo_width;
+    r->img_lh = f->lo_height;
+    return RT_OK;
+}
+
+static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
+{
+    rt_gl_dispatch d;
+    memset(&d, 0, sizeof d);
+    d.width = w;
+    d.height = h;
+    d.tile_width = d.tile_height = r->tile;
+    rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[p]);
+    if (st == RT_OK)
+        st = rt_gl_dispatch_run(r->gl, r->prog[p], &d);
+    if (st == RT_OK)
+        st = rt_gl_timer_end(r->gl);
+    return st;
+}
+
+static rt_status download(rt_gl_renderer *r, int b, void **dst, uint64_t bytes)
+{
+    *dst = malloc(bytes ? bytes : 1);
+    if (!*dst)
+        return rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory reading back the %s", g_buf_names[b]);
+    return rt_gl_buffer_download(r->gl, &r->buf[b], 0, bytes, *dst);
+}
+
+rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
+                                double pass_ms[RT_PASS_COUNT])
+{
+    if (out)
+        memset(out, 0, sizeof *out);
+    const uint32_t w = frame->width, h = frame->height;
+    const uint32_t lw = frame->lo_width, lh = frame->lo_height, s = frame->scale;
+    /* the same consistency rule as the CPU backend */
+    if (w == 0 || h == 0 || (s != 1u && s != 2u) || lw == 0 || lh == 0 || (lw - 1u) * s >= w ||
+        (lh - 1u) * s >= h || (s == 1u && (lw != w || lh != h)))
+        return rt_fail(RT_ERR_INPUT, "GL renderer: inconsistent frame (%ux%u, scale %u, indirect %ux%u)", w, h,
+                       s, lw, lh);
+    if (!r->have_scene)
+        return rt_fail(RT_ERR_INPUT, "GL renderer: no scene uploaded");
+    rt_status st = make_images(r, frame);
+    if (st != RT_OK)
+        return st;
+    RtFrame f = *frame;
+    f.tile_x0 = 0; /* the entry points add the dispatch layer's rt_tile_origin themselves */
+    f.tile_y0 = 0;
+    if (!r->buf[BUF_FRAME].id)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_FRAME], sizeof f, &f, &r->buf[BUF_FRAME]);
+    else
+        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_FRAME], 0, sizeof f, &f);
+    if (st != RT_OK)
+        return st;
+    for (int b = 0; b < BUF_COUNT; ++b)
+        if (r->buf[b].id && b != BUF_COLOR)
+            rt_gl_buffer_bind(r->gl, &r->buf[b], (uint32_t)b);
+    rt_gl_buffer_bind(r->gl, &r->buf[BUF_COLOR], RT_GL_BINDING_COLOR);
+    if (s == 1u) /* render_layout.h: at scale 1 the upsampled image is the indirect image */
+        rt_gl_buffer_bind(r->gl, &r->buf[BUF_LOWRES], BUF_UPSAMPLED);
+
+    st = run_pass(r, RT_PASS_GBUFFER, w, h);
+    if (st == RT_OK)
+        st = run_pass(r, RT_PASS_INDIRECT, lw, lh);
+    if (st == RT_OK && s == 2u)
+        st = run_pass(r, RT_PASS_ROWS, w, lh);
+    if (st == RT_OK && s == 2u)
+        st = run_pass(r, RT_PASS_COLS, w, h);
+    if (st == RT_OK)
+        st = run_pass(r, RT_PASS_COMPOSE, w, h);
+    rt_gl_pass_time times[RT_GL_MAX_PASSES];
+    int nt = 0;
+    if (st == RT_OK)
+        st = rt_gl_timer_collect(r->gl, times, RT_GL_MAX_PASSES, &nt);
+    if (st != RT_OK)
+        return st;
+    double ms[RT_PASS_COUNT] = {0}, total = 0.0;
+    for (int i = 0; i < nt; ++i)
+        for (int p = 0; p < RT_PASS_COUNT; ++p)
+            if (!strcmp(times[i].pass, g_pass_name[p])) {
+                ms[p] = times[i].ms;
+                total += times[i].ms;
+            }
+    if (pass_ms)
+        memcpy(pass_ms, ms, sizeof ms);
+    if (!out)
+        return RT_OK;
+    out->width = w;
+    out->height = h;
+    out->lo_width = lw;
+    out->lo_height = lh;
+    out->scale = s;
+    memcpy(out->pass_ms, ms, sizeof ms);
+    out->total_ms = total;
+    const uint64_t full = (uint64_t)w * h, lo = (uint64_t)lw * lh;
+    st = download(r, BUF_GBUF, (void **)&out->gbuf, full * sizeof(RtGBufferTexel));
+    if (st == RT_OK)
+        st = download(r, BUF_LOWRES, (void **)&out->lowres, lo * sizeof(vec4));
+    if (st == RT_OK && s == 2u)
+        st = download(r, BUF_ROWS, (void **)&out->rows, (uint64_t)w * lh * sizeof(vec4));
+    if (st == RT_OK && s == 2u)
+        st = download(r, BUF_UPSAMPLED, (void **)&out->upsampled, full * sizeof(vec4));
+    if (st == RT_OK && s == 1u)
+        out->upsampled = out->lowres;
+    if (st == RT_OK)
+        st = download(r, BUF_COLOR, (void **)&out->color, full * sizeof(vec4));
+    if (st != RT_OK) {
+        if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
+            out->upsampled = out->lowres;
+        free(out->gbuf);
+        free(out->lowres);
+        free(out->rows);
+        if (out->upsampled != out->lowres)
+            free(out->upsampled);
+        free(out->color);
+        memset(out, 0, sizeof *out);
+    }
+    return st;
+}
+
+/* ------------------------------------------------------------------ the CLI's frame loop */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *v, uint32_t n)
+{
+    qsort(v, n, sizeof *v, cmp_double);
+    return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
+}
+
+rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel,
+                              const rt_render_data *rd, const RtFrame *frame, rt_cpu_images *out,
+                              FILE *report)
+{
+    memset(out, 0, sizeof *out);
+    const uint32_t frames = run->frames ? run->frames : 1u;
+    rt_gl_desc desc;
+    rt_gl_desc_init(&desc);
+    desc.platform = run->platform;
+    rt_gl *gl = NULL;
+    rt_gl_renderer *r = NULL;
+    double *samples = NULL;
+    rt_status st = rt_gl_create(&desc, &gl);
+    if (st == RT_OK)
+        st = rt_gl_renderer_create(gl, run->tile, &r);
+    if (st == RT_OK)
+        st = rt_gl_renderer_set_scene(r, accel, rd);
+    const uint32_t counted = frames > 1u ? frames - 1u : 1u;
+    if (st == RT_OK && !(samples = calloc((size_t)counted * RT_PASS_COUNT, sizeof *samples)))
+        st = rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory");
+    for (uint32_t i = 0; i < frames && st == RT_OK; ++i) {
+        double ms[RT_PASS_COUNT];
+        const int last = i + 1u == frames;
+        st = rt_gl_renderer_render(r, frame, last ? out : NULL, ms);
+        if (st == RT_OK && (frames == 1u || i > 0u))
+            for (int p = 0; p < RT_PASS_COUNT; ++p)
+                samples[(size_t)p * counted + (frames == 1u ? 0u : i - 1u)] = ms[p];
+    }
+    if (st == RT_OK) {
+        double total = 0.0;
+        for (int p = 0; p < RT_PASS_COUNT; ++p) {
+            out->pass_ms[p] = median(samples + (size_t)p * counted, counted);
+            total += out->pass_ms[p];
+        }
+        out->total_ms = total;
+        /* Rays: one primary ray a pixel; bounce rays at most spp x bounces for every low-res
+         * pixel whose G-buffer sample is a hit (a path that leaves the scene stops early). */
+        uint64_t lo_hits = 0;
+        for (uint32_t ly = 0; ly < frame->lo_height; ++ly)
+            for (uint32_t lx = 0; lx < frame->lo_width; ++lx) {
+                uint32_t x = lx * frame->scale < frame->width ? lx * frame->scale : frame->width - 1u;
+                uint32_t y = ly * frame->scale < frame->height ? ly * frame->scale : frame->height - 1u;
+                lo_hits += out->gbuf[(size_t)y * frame->width + x].inst != RT_INVALID_ID;
+            }
+        const double primary = (double)frame->width * frame->height;
+        const double bounce = (double)lo_hits * frame->spp * frame->bounces;
+        const double g = out->pass_ms[RT_PASS_GBUFFER], ind = out->pass_ms[RT_PASS_INDIRECT];
+        if (report && !run->quiet) {
+            const rt_gl_info *info = rt_gl_get_info(gl);
+            fprintf(report, "render: GL %s (%s), %s; %u frame%s%s\n", info->renderer, info->version,
+                    info->display, frames, frames > 1u ? "s" : "",
+                    frames > 1u ? ", medians after 1 warm-up" : "");
+            fprintf(report, "render: gpu ms gbuffer %.3f, indirect %.3f, rows %.3f, cols %.3f, compose %.3f; "
+                            "primary %.1f Mrays/s, bounce <= %.1f Mrays/s\n",
+                    out->pass_ms[0], out->pass_ms[1], out->pass_ms[2], out->pass_ms[3], out->pass_ms[4],
+                    g > 0.0 ? primary / (g * 1e3) : 0.0, ind > 0.0 ? bounce / (ind * 1e3) : 0.0);
+            fprintf(report, "gl-bench: frames %u gbuffer_ms %.4f indirect_ms %.4f rows_ms %.4f cols_ms %.4f "
+                            "compose_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu\n",
+                    counted, out->pass_ms[0], out->pass_ms[1], out->pass_ms[2], out->pass_ms[3],
+                    out->pass_ms[4], primary, bounce, (unsigned long long)rt_gl_renderer_scene_bytes(r));
+        }
+    }
+    free(samples);
+    rt_gl_renderer_release(r);
+    if (gl)
+        rt_gl_release(gl);
+    return st;
+}

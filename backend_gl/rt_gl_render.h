@@ -1,0 +1,86 @@
+/* rt_gl_render.h - the GL compute renderer: the passes of core/kernels/render_layout.h from the
+ * very kernel sources the CPU backend compiles (shaders/NAME.comp are entry points only).
+ *
+ * Same order and the same pass images as backend_cpu/cpu_render.c: gbuffer (full res) ->
+ * indirect (lo res) -> rows, cols (scale 2 only; at scale 1 the upsampled image is the indirect
+ * image) -> compose. The images are returned in the CPU backend's rt_cpu_images, so callers
+ * (the CLI's render, the cross-backend tests) treat both backends alike; only the struct is
+ * shared, the GL library calls nothing in backend_cpu.
+ *
+ * Upload: only what the scene uses, the node/triangle/instance arrays of rt_accel and the
+ * arrays of rt_render_data (which holds only used textures and vertex attributes); each buffer
+ * is checked against GL_MAX_SHADER_STORAGE_BLOCK_SIZE (rt_gl_buffer_create: a clear error that
+ * suggests --backend cpu). At start-up every program's std430 layout is checked against the C
+ * structs of layout.h and render_layout.h (rt_gl_layout_check). Dispatches are tiled; every
+ * pass is timed with GL timestamp queries. */
+#ifndef RT_GL_RENDER_H
+#define RT_GL_RENDER_H
+#include <stdint.h>
+#include <stdio.h>
+#include "rt_gl.h"
+#include "core/rt_accel.h"
+#include "core/rt_render_data.h"
+#include "backend_cpu/rt_cpu.h"
+#include "core/kernels/traverse.h"
+
+/* Tile side (pixels of each pass's own grid) of one dispatch: about one wave of a large GPU
+ * (262k invocations), and a few seconds at most of llvmpipe at 1080p. */
+#define RT_GL_RENDER_DEFAULT_TILE 512u
+
+/* SSBO bindings the entry points add to layout.h (0..3) and render_layout.h (4..16). */
+#define RT_GL_BINDING_FRAME 17u
+#define RT_GL_BINDING_COLOR 18u
+#define RT_GL_BINDING_RAYS_IN 18u
+#define RT_GL_BINDING_RAYS_OUT 19u
+
+typedef struct rt_gl_renderer rt_gl_renderer;
+
+/* Compiles the five pass programs on the current context of gl and checks their layouts.
+ * tile: 0 for RT_GL_RENDER_DEFAULT_TILE. */
+rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out);
+void rt_gl_renderer_release(rt_gl_renderer *r);
+/* Number of (program, struct) pairs the start-up layout check compared. */
+int rt_gl_renderer_layouts_checked(const rt_gl_renderer *r);
+
+/* Uploads the scene (replacing an earlier one). accel and rd must describe the same scene. */
+rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd);
+/* Bytes of scene data on the GPU. */
+uint64_t rt_gl_renderer_scene_bytes(const rt_gl_renderer *r);
+
+/* Runs the passes of one frame. out (may be NULL: nothing is read back) receives the pass
+ * images like rt_cpu_render's, with pass_ms the GPU time of each pass (GL timer queries) and
+ * total_ms their sum. pass_ms (may be NULL) receives the same GPU times. */
+rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
+                                double pass_ms[RT_PASS_COUNT]);
+
+/* What `ropetrace render --backend gl` runs: a context on 'platform', the renderer, the scene,
+ * then 'frames' frames (frames > 1: the first is a warm-up, not counted; out->pass_ms are the
+ * per-pass medians of the others), the last frame's images in out. Unless quiet, a summary goes
+ * to 'report': the GL renderer, the per-pass medians and the primary and bounce Mrays/s, plus
+ * one machine-readable line starting with "gl-bench:". */
+typedef struct rt_gl_render_run {
+    rt_gl_platform platform;
+    uint32_t frames; /* >= 1 */
+    uint32_t tile;   /* 0: default */
+    int quiet;
+} rt_gl_render_run;
+
+rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel,
+                              const rt_render_data *rd, const RtFrame *frame, rt_cpu_images *out,
+                              FILE *report);
+
+/* ------------------------------------------------------------- batch rays (gl_rays.c) */
+/* The roped traversal of shaders/rays.comp over n rays (the accel's arrays uploaded for the
+ * call), in batches within the driver's buffer limit. any = 0: closest hits; any = 1: occlusion,
+ * written like `rays --any-hit` writes them (t = 0, prim = inst = RT_INVALID_ID for an occluded
+ * ray, a miss otherwise). nodes (may be NULL): nodes visited per ray. gpu_ms (may be NULL): the
+ * GPU time of the dispatches (GL timer queries), uploads and readbacks excluded. */
+rt_status rt_gl_trace_rays(rt_gl *gl, const rt_accel *accel, const RtRay *rays, size_t n, int any,
+                           RtHit *hits, uint32_t *nodes, double *gpu_ms);
+/* The same on a context of its own on 'platform' (what `rays --backend gl` runs); *renderer
+ * (may be NULL) gets the GL renderer's name, for the stats line. */
+rt_status rt_gl_trace_rays_run(rt_gl_platform platform, const rt_accel *accel, const RtRay *rays, size_t n,
+                               int any, RtHit *hits, uint64_t *nodes_total, double *gpu_ms,
+                               char *renderer, size_t renderer_size);
+
+#endif

@@ -1,0 +1,16 @@
+// gbuffer.comp - the G-buffer pass (core/kernels/gbuffer.h): one camera ray per full-resolution
+// pixel. Entry point only: the pixel's coordinates in, rt_gbuffer_pixel's texel out.
+#include "core/kernels/gbuffer.h"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, binding = 17) readonly buffer RtFrameBuf { RtFrame b_frame; };
+uniform uvec2 rt_tile_origin;
+
+void main()
+{
+    uint x = rt_tile_origin.x + gl_GlobalInvocationID.x;
+    uint y = rt_tile_origin.y + gl_GlobalInvocationID.y;
+    if (x >= b_frame.width || y >= b_frame.height)
+        return;
+    b_gbuf[y * b_frame.width + x] = rt_gbuffer_pixel(RT_KG_NONE, b_frame, x, y);
+}

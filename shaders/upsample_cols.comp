@@ -1,0 +1,16 @@
+// upsample_cols.comp - the columns pass of the upsampling (core/kernels/upsample.h) over
+// width x height. Entry point only.
+#include "core/kernels/upsample.h"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(std430, binding = 17) readonly buffer RtFrameBuf { RtFrame b_frame; };
+uniform uvec2 rt_tile_origin;
+
+void main()
+{
+    uint x = rt_tile_origin.x + gl_GlobalInvocationID.x;
+    uint y = rt_tile_origin.y + gl_GlobalInvocationID.y;
+    if (x >= b_frame.width || y >= b_frame.height)
+        return;
+    b_upsampled[y * b_frame.width + x] = rt_upsample_cols_pixel(RT_KG_NONE, b_frame, x, y);
+}
