@@ -94,7 +94,8 @@ int rt_cmd_kernel_check(int argc, char **argv)
             st = rt_accel_build(scenes[i], &o.accel, &accels[i]);
         if (st == RT_OK)
             st = rt_render_data_build(scenes[i], accels[i], &rds[i]);
-        ks[i].name = scene_paths[i];
+        const char *slash = strrchr(scene_paths[i], '/');
+        ks[i].name = slash ? slash + 1 : scene_paths[i];
         ks[i].scene = scenes[i];
         ks[i].accel = accels[i];
         ks[i].rd = rds[i];

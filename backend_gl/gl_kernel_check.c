@@ -18,8 +18,7 @@
 const char *const rt_kcheck_names[] = {"numeric", "intersect", "slab",     "traverse", "rng",     "sampling",
                                        "texture", "gbuffer",   "indirect", "upsample", "compose", NULL};
 
-#define KC_IN_BINDING 20u
-#define KC_OUT_BINDING 21u
+#define KC_BINDING 20u /* inputs, then outputs from word RT_KC_OUT (shaders/kernel_check_*.comp) */
 
 typedef struct kc {
     rt_gl *gl;
@@ -64,24 +63,24 @@ static void put3(uint32_t *w, vec3 v)
 static vec3 get3(const uint32_t *w) { return make_vec3(rt_as_float(w[0]), rt_as_float(w[1]), rt_as_float(w[2])); }
 
 /* ------------------------------------------------------------------- GL and compare */
-/* Runs entry (with RT_KC_N and RT_KC_FN defined) over n items: in at binding 20, out at 21. */
+/* Runs entry (with RT_KC_N, RT_KC_FN and RT_KC_OUT defined) over n items. */
 static rt_status run_words(kc *k, const char *entry, int fn, const uint32_t *in, size_t in_words, uint32_t *out,
                            size_t out_words, uint32_t n)
 {
-    char defines[96];
-    snprintf(defines, sizeof defines, "#define RT_KC_N %uu\n#define RT_KC_FN %d\n", n, fn);
+    char defines[128];
+    snprintf(defines, sizeof defines, "#define RT_KC_N %uu\n#define RT_KC_FN %d\n#define RT_KC_OUT %zuu\n", n, fn,
+             in_words);
     rt_gl_program *prog = NULL;
-    rt_gl_buffer bin = {0, 0, "check inputs"}, bout = {0, 0, "check outputs"};
+    rt_gl_buffer buf = {0, 0, "check data"};
     rt_status st = rt_gl_program_create(k->gl, entry, defines, &prog);
     if (st == RT_OK)
         st = rt_gl_layout_check(prog, rt_gl_layout_kernels, rt_gl_layout_kernels_count, NULL);
     if (st == RT_OK)
-        st = rt_gl_buffer_create(k->gl, "check inputs", in_words * 4u, in, &bin);
+        st = rt_gl_buffer_create(k->gl, "check data", (in_words + out_words) * 4u, NULL, &buf);
     if (st == RT_OK)
-        st = rt_gl_buffer_create(k->gl, "check outputs", out_words * 4u, NULL, &bout);
+        st = rt_gl_buffer_upload(k->gl, &buf, 0, in_words * 4u, in);
     if (st == RT_OK) {
-        rt_gl_buffer_bind(k->gl, &bin, KC_IN_BINDING);
-        rt_gl_buffer_bind(k->gl, &bout, KC_OUT_BINDING);
+        rt_gl_buffer_bind(k->gl, &buf, KC_BINDING);
         rt_gl_dispatch d;
         memset(&d, 0, sizeof d);
         d.width = n;
@@ -90,9 +89,8 @@ static rt_status run_words(kc *k, const char *entry, int fn, const uint32_t *in,
         st = rt_gl_dispatch_run(k->gl, prog, &d);
     }
     if (st == RT_OK)
-        st = rt_gl_buffer_download(k->gl, &bout, 0, out_words * 4u, out);
-    rt_gl_buffer_destroy(k->gl, &bin);
-    rt_gl_buffer_destroy(k->gl, &bout);
+        st = rt_gl_buffer_download(k->gl, &buf, in_words * 4u, out_words * 4u, out);
+    rt_gl_buffer_destroy(k->gl, &buf);
     rt_gl_program_release(prog);
     return st;
 }
@@ -516,14 +514,15 @@ static rt_status check_pass(kc *k, const rt_kcheck_scene *s, int pass)
     RtRenderData view = rt_render_data_view(s->rd);
     RtKernelData kd = rt_accel_kernel_data(s->accel);
     kd.render = &view;
-    const int first_mode = pass == 2 ? 0 : RT_UPSAMPLE_JOINT_BILATERAL, last_mode = RT_UPSAMPLE_JOINT_BILATERAL;
+    /* upsample: every mode at scale 2; indirect, compose: bilinear at scale 1, joint-bilateral at 2 */
+    const int first_mode = pass == 2 ? 0 : pass == 0 ? 2 : 1, last_mode = RT_UPSAMPLE_JOINT_BILATERAL;
     for (int mode = first_mode; mode <= last_mode && st == RT_OK; ++mode) {
         rt_frame_options fo = rt_frame_options_default();
         fo.width = 40;
         fo.height = 23; /* odd: the last low-res row and column are clamped */
         fo.spp = 2;
         fo.bounces = 2;
-        fo.scale = pass == 1 || pass == 3 ? 1u + (uint32_t)(mode & 1) : 2u;
+        fo.scale = pass == 1 || pass == 3 ? (uint32_t)mode : pass == 0 ? 1u : 2u;
         fo.upsample = (uint32_t)mode;
         fo.seed = 7;
         RtFrame f;

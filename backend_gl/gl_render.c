@@ -1,5 +1,6 @@
 /* gl_render.c - the GL compute renderer (rt_gl_render.h): buffers, the pass sequence, timers. */
 #include "rt_gl_render.h"
+#include "gl_table.h"
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,19 +18,18 @@ enum {
     BUF_NORMALS,
     BUF_UVS,
     BUF_GBUF,
-    BUF_LOWRES,
-    BUF_ROWS,
-    BUF_UPSAMPLED,
+    BUF_IMAGES, /* lowres, rows, upsampled and colour: regions of one buffer (render_layout.h) */
+    BUF_UNUSED14,
+    BUF_UNUSED15,
     BUF_POSITIONS,
     BUF_FRAME,
-    BUF_COLOR,
     BUF_COUNT
 };
 
 static const char *const g_buf_names[BUF_COUNT] = {
     "nodes", "triangles", "instances", "scene header", "materials", "instance materials",
     "textures", "texels", "mesh attributes", "indices", "normals", "uvs", "G-buffer",
-    "indirect image", "upsampled rows", "upsampled image", "positions", "frame", "colour image"};
+    "pass images", "", "", "positions", "frame"};
 
 static const char *const g_pass_entry[RT_PASS_COUNT] = {
     "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
@@ -40,25 +40,26 @@ struct rt_gl_renderer {
     rt_gl *gl;
     uint32_t tile;
     rt_gl_program *prog[RT_PASS_COUNT];
+    GLint image_base[RT_PASS_COUNT]; /* location of "uvec4 rt_image_base", -1 if unused */
     rt_gl_buffer buf[BUF_COUNT];
     int layouts_checked;
     uint64_t scene_bytes;
     int have_scene;
-    uint32_t img_w, img_h, img_lw, img_lh; /* size the frame images were made for */
+    uint32_t img_w, img_h, img_lw, img_lh, img_scale; /* what the frame images were made for */
+    uint32_t base[4]; /* element offsets of lowres, rows, upsampled, colour in the images */
 };
 
 static void destroy_images(rt_gl_renderer *r)
 {
-    for (int b = BUF_GBUF; b <= BUF_UPSAMPLED; ++b)
-        rt_gl_buffer_destroy(r->gl, &r->buf[b]);
-    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_COLOR]);
-    r->img_w = r->img_h = r->img_lw = r->img_lh = 0;
+    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_GBUF]);
+    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_IMAGES]);
+    r->img_w = r->img_h = r->img_lw = r->img_lh = r->img_scale = 0;
 }
 
 static void destroy_scene(rt_gl_renderer *r)
 {
     for (int b = BUF_NODES; b <= BUF_POSITIONS; ++b)
-        if (b < BUF_GBUF || b > BUF_UPSAMPLED)
+        if (b < BUF_GBUF || b > BUF_UNUSED15)
             rt_gl_buffer_destroy(r->gl, &r->buf[b]);
     r->scene_bytes = 0;
     r->have_scene = 0;
@@ -79,6 +80,8 @@ rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out)
         if (st == RT_OK)
             st = rt_gl_layout_check(r->prog[p], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
         r->layouts_checked += n;
+        if (st == RT_OK)
+            r->image_base[p] = rt_glt.GetUniformLocation(rt_gl_program_id(r->prog[p]), "rt_image_base");
     }
     if (st != RT_OK) {
         rt_gl_renderer_release(r);
@@ -152,22 +155,22 @@ rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, con
 static rt_status make_images(rt_gl_renderer *r, const RtFrame *f)
 {
     if (r->img_w == f->width && r->img_h == f->height && r->img_lw == f->lo_width &&
-        r->img_lh == f->lo_height && r->buf[BUF_GBUF].id)
+        r->img_lh == f->lo_height && r->img_scale == f->scale && r->buf[BUF_GBUF].id)
         return RT_OK;
     destroy_images(r);
     const uint64_t full = (uint64_t)f->width * f->height, lo = (uint64_t)f->lo_width * f->lo_height;
+    const uint64_t rows = f->scale == 1u ? 0u : (uint64_t)f->width * f->lo_height;
+    const uint64_t up = f->scale == 1u ? 0u : full;
+    /* lowres | rows | upsampled | colour; at scale 1 upsampled is lowres */
+    r->base[0] = 0;
+    r->base[1] = (uint32_t)lo;
+    r->base[2] = f->scale == 1u ? 0u : (uint32_t)(lo + rows);
+    r->base[3] = (uint32_t)(lo + rows + up);
     rt_status st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_GBUF], full * sizeof(RtGBufferTexel), NULL,
                                        &r->buf[BUF_GBUF]);
     if (st == RT_OK)
-        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_LOWRES], lo * sizeof(vec4), NULL, &r->buf[BUF_LOWRES]);
-    if (st == RT_OK && f->scale != 1u)
-        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_ROWS], (uint64_t)f->width * f->lo_height * sizeof(vec4),
-                                 NULL, &r->buf[BUF_ROWS]);
-    if (st == RT_OK && f->scale != 1u)
-        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_UPSAMPLED], full * sizeof(vec4), NULL,
-                                 &r->buf[BUF_UPSAMPLED]);
-    if (st == RT_OK)
-        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_COLOR], full * sizeof(vec4), NULL, &r->buf[BUF_COLOR]);
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_IMAGES], (lo + rows + up + full) * sizeof(vec4), NULL,
+                                 &r->buf[BUF_IMAGES]);
     if (st != RT_OK) {
         destroy_images(r);
         return st;
@@ -176,6 +179,7 @@ static rt_status make_images(rt_gl_renderer *r, const RtFrame *f)
     r->img_h = f->height;
     r->img_lw = f->lo_width;
     r->img_lh = f->lo_height;
+    r->img_scale = f->scale;
     return RT_OK;
 }
 
@@ -186,6 +190,9 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     d.width = w;
     d.height = h;
     d.tile_width = d.tile_height = r->tile;
+    if (r->image_base[p] >= 0)
+        rt_glt.ProgramUniform4ui(rt_gl_program_id(r->prog[p]), r->image_base[p], r->base[0], r->base[1],
+                                 r->base[2], r->base[3]);
     rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[p]);
     if (st == RT_OK)
         st = rt_gl_dispatch_run(r->gl, r->prog[p], &d);
@@ -194,12 +201,12 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     return st;
 }
 
-static rt_status download(rt_gl_renderer *r, int b, void **dst, uint64_t bytes)
+static rt_status download(rt_gl_renderer *r, int b, uint64_t offset, void **dst, uint64_t bytes)
 {
     *dst = malloc(bytes ? bytes : 1);
     if (!*dst)
         return rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory reading back the %s", g_buf_names[b]);
-    return rt_gl_buffer_download(r->gl, &r->buf[b], 0, bytes, *dst);
+    return rt_gl_buffer_download(r->gl, &r->buf[b], offset, bytes, *dst);
 }
 
 rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
@@ -229,11 +236,8 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     if (st != RT_OK)
         return st;
     for (int b = 0; b < BUF_COUNT; ++b)
-        if (r->buf[b].id && b != BUF_COLOR)
+        if (r->buf[b].id)
             rt_gl_buffer_bind(r->gl, &r->buf[b], (uint32_t)b);
-    rt_gl_buffer_bind(r->gl, &r->buf[BUF_COLOR], RT_GL_BINDING_COLOR);
-    if (s == 1u) /* render_layout.h: at scale 1 the upsampled image is the indirect image */
-        rt_gl_buffer_bind(r->gl, &r->buf[BUF_LOWRES], BUF_UPSAMPLED);
 
     st = run_pass(r, RT_PASS_GBUFFER, w, h);
     if (st == RT_OK)
@@ -269,17 +273,18 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     memcpy(out->pass_ms, ms, sizeof ms);
     out->total_ms = total;
     const uint64_t full = (uint64_t)w * h, lo = (uint64_t)lw * lh;
-    st = download(r, BUF_GBUF, (void **)&out->gbuf, full * sizeof(RtGBufferTexel));
+    const uint64_t v4 = sizeof(vec4);
+    st = download(r, BUF_GBUF, 0, (void **)&out->gbuf, full * sizeof(RtGBufferTexel));
     if (st == RT_OK)
-        st = download(r, BUF_LOWRES, (void **)&out->lowres, lo * sizeof(vec4));
+        st = download(r, BUF_IMAGES, r->base[0] * v4, (void **)&out->lowres, lo * v4);
     if (st == RT_OK && s == 2u)
-        st = download(r, BUF_ROWS, (void **)&out->rows, (uint64_t)w * lh * sizeof(vec4));
+        st = download(r, BUF_IMAGES, r->base[1] * v4, (void **)&out->rows, (uint64_t)w * lh * v4);
     if (st == RT_OK && s == 2u)
-        st = download(r, BUF_UPSAMPLED, (void **)&out->upsampled, full * sizeof(vec4));
+        st = download(r, BUF_IMAGES, r->base[2] * v4, (void **)&out->upsampled, full * v4);
     if (st == RT_OK && s == 1u)
         out->upsampled = out->lowres;
     if (st == RT_OK)
-        st = download(r, BUF_COLOR, (void **)&out->color, full * sizeof(vec4));
+        st = download(r, BUF_IMAGES, r->base[3] * v4, (void **)&out->color, full * v4);
     if (st != RT_OK) {
         if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
             out->upsampled = out->lowres;

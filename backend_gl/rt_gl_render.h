@@ -27,9 +27,9 @@
  * (262k invocations), and a few seconds at most of llvmpipe at 1080p. */
 #define RT_GL_RENDER_DEFAULT_TILE 512u
 
-/* SSBO bindings the entry points add to layout.h (0..3) and render_layout.h (4..16). */
+/* SSBO bindings the entry points add to layout.h (0..3) and render_layout.h (4..16); a
+ * compute program may use 16 storage blocks (Mesa counts every declared one). */
 #define RT_GL_BINDING_FRAME 17u
-#define RT_GL_BINDING_COLOR 18u
 #define RT_GL_BINDING_RAYS_IN 18u
 #define RT_GL_BINDING_RAYS_OUT 19u
 

@@ -12,5 +12,5 @@ void main()
     uint y = rt_tile_origin.y + gl_GlobalInvocationID.y;
     if (x >= b_frame.lo_width || y >= b_frame.lo_height)
         return;
-    b_lowres[y * b_frame.lo_width + x] = rt_indirect_pixel(RT_KG_NONE, b_frame, x, y);
+    RT_LOWRES(RT_KG_NONE, y * b_frame.lo_width + x) = rt_indirect_pixel(RT_KG_NONE, b_frame, x, y);
 }

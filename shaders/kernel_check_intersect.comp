@@ -5,13 +5,14 @@
 #include "core/kernels/intersect.h"
 
 layout(local_size_x = 64) in;
-layout(std430, binding = 20) readonly buffer RtKcInBuf { uint b_kc_in[]; };
-layout(std430, binding = 21) writeonly buffer RtKcOutBuf { uint b_kc_out[]; };
+// Inputs, then the outputs from word RT_KC_OUT, in one block: a program may have 16 blocks and
+// render_layout.h declares 15.
+layout(std430, binding = 20) buffer RtKcBuf { uint b_kc[]; };
 uniform uvec2 rt_tile_origin;
 
-float kc_f(uint w) { return uintBitsToFloat(b_kc_in[w]); }
+float kc_f(uint w) { return uintBitsToFloat(b_kc[w]); }
 vec3 kc_v3(uint w) { return make_vec3(kc_f(w), kc_f(w + 1u), kc_f(w + 2u)); }
-void kc_put(uint w, float v) { b_kc_out[w] = floatBitsToUint(v); }
+void kc_put(uint w, float v) { b_kc[RT_KC_OUT + w] = floatBitsToUint(v); }
 
 void main()
 {
@@ -23,15 +24,15 @@ void main()
 #if RT_KC_FN == 0
     vec3 tuv = make_vec3(0.0f, 0.0f, 0.0f);
     bool hit = rt_intersect_tri(pre, kc_v3(w + 8u), kc_v3(w + 11u), kc_v3(w + 14u), kc_f(w + 6u), kc_f(w + 7u), tuv);
-    b_kc_out[4u * i] = hit ? 1u : 0u;
+    b_kc[RT_KC_OUT + 4u * i] = hit ? 1u : 0u;
     kc_put(4u * i + 1u, tuv.x);
     kc_put(4u * i + 2u, tuv.y);
     kc_put(4u * i + 3u, tuv.z);
 #else
     bool hit = rt_slab(pre, kc_v3(w + 8u), kc_v3(w + 11u), kc_f(w + 6u), kc_f(w + 7u));
-    b_kc_out[4u * i] = hit ? 1u : 0u;
-    b_kc_out[4u * i + 1u] = 0u;
-    b_kc_out[4u * i + 2u] = 0u;
-    b_kc_out[4u * i + 3u] = 0u;
+    b_kc[RT_KC_OUT + 4u * i] = hit ? 1u : 0u;
+    b_kc[RT_KC_OUT + 4u * i + 1u] = 0u;
+    b_kc[RT_KC_OUT + 4u * i + 2u] = 0u;
+    b_kc[RT_KC_OUT + 4u * i + 3u] = 0u;
 #endif
 }

@@ -4,13 +4,14 @@
 #include "core/kernels/numeric.h"
 
 layout(local_size_x = 64) in;
-layout(std430, binding = 20) readonly buffer RtKcInBuf { uint b_kc_in[]; };
-layout(std430, binding = 21) writeonly buffer RtKcOutBuf { uint b_kc_out[]; };
+// Inputs, then the outputs from word RT_KC_OUT, in one block: a program may have 16 blocks and
+// render_layout.h declares 15.
+layout(std430, binding = 20) buffer RtKcBuf { uint b_kc[]; };
 uniform uvec2 rt_tile_origin;
 
-float kc_f(uint w) { return uintBitsToFloat(b_kc_in[w]); }
+float kc_f(uint w) { return uintBitsToFloat(b_kc[w]); }
 vec3 kc_v3(uint w) { return make_vec3(kc_f(w), kc_f(w + 1u), kc_f(w + 2u)); }
-void kc_put(uint w, float v) { b_kc_out[w] = floatBitsToUint(v); }
+void kc_put(uint w, float v) { b_kc[RT_KC_OUT + w] = floatBitsToUint(v); }
 
 void main()
 {

@@ -3,13 +3,14 @@
 #include "core/kernels/rng.h"
 
 layout(local_size_x = 64) in;
-layout(std430, binding = 20) readonly buffer RtKcInBuf { uint b_kc_in[]; };
-layout(std430, binding = 21) writeonly buffer RtKcOutBuf { uint b_kc_out[]; };
+// Inputs, then the outputs from word RT_KC_OUT, in one block: a program may have 16 blocks and
+// render_layout.h declares 15.
+layout(std430, binding = 20) buffer RtKcBuf { uint b_kc[]; };
 uniform uvec2 rt_tile_origin;
 
-float kc_f(uint w) { return uintBitsToFloat(b_kc_in[w]); }
+float kc_f(uint w) { return uintBitsToFloat(b_kc[w]); }
 vec3 kc_v3(uint w) { return make_vec3(kc_f(w), kc_f(w + 1u), kc_f(w + 2u)); }
-void kc_put(uint w, float v) { b_kc_out[w] = floatBitsToUint(v); }
+void kc_put(uint w, float v) { b_kc[RT_KC_OUT + w] = floatBitsToUint(v); }
 
 void main()
 {
@@ -17,6 +18,6 @@ void main()
     if (i >= RT_KC_N)
         return;
     uint w = 5u * i;
-    b_kc_out[2u * i] = rt_rng_uint(b_kc_in[w], b_kc_in[w + 1u], b_kc_in[w + 2u], b_kc_in[w + 3u], b_kc_in[w + 4u]);
-    kc_put(2u * i + 1u, rt_rng_float(b_kc_in[w], b_kc_in[w + 1u], b_kc_in[w + 2u], b_kc_in[w + 3u], b_kc_in[w + 4u]));
+    b_kc[RT_KC_OUT + 2u * i] = rt_rng_uint(b_kc[w], b_kc[w + 1u], b_kc[w + 2u], b_kc[w + 3u], b_kc[w + 4u]);
+    kc_put(2u * i + 1u, rt_rng_float(b_kc[w], b_kc[w + 1u], b_kc[w + 2u], b_kc[w + 3u], b_kc[w + 4u]));
 }

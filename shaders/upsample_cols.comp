@@ -12,5 +12,5 @@ void main()
     uint y = rt_tile_origin.y + gl_GlobalInvocationID.y;
     if (x >= b_frame.width || y >= b_frame.height)
         return;
-    b_upsampled[y * b_frame.width + x] = rt_upsample_cols_pixel(RT_KG_NONE, b_frame, x, y);
+    RT_UPSAMPLED(RT_KG_NONE, y * b_frame.width + x) = rt_upsample_cols_pixel(RT_KG_NONE, b_frame, x, y);
 }

@@ -12,5 +12,5 @@ void main()
     uint y = rt_tile_origin.y + gl_GlobalInvocationID.y;
     if (x >= b_frame.width || y >= b_frame.lo_height)
         return;
-    b_rows[y * b_frame.width + x] = rt_upsample_rows_pixel(RT_KG_NONE, b_frame, x, y);
+    RT_ROWS(RT_KG_NONE, y * b_frame.width + x) = rt_upsample_rows_pixel(RT_KG_NONE, b_frame, x, y);
 }

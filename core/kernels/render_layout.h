@@ -10,7 +10,11 @@
  *   up rows   width x lo_height: upsampling along rows (upsample.h) -> b_rows   (float[4], w: valid)
  *   up cols   width x height: upsampling along columns        -> b_upsampled (float[4], w: valid)
  *   compose   emission + remodulated indirect, linear radiance   -> b_color     (float[4])
- * At scale 1 the upsampling passes are skipped and b_upsampled aliases b_lowres. */
+ * At scale 1 the upsampling passes are skipped and b_upsampled aliases b_lowres.
+ * In GLSL the vec4 images (lowres, rows, upsampled, and the colour image of compose) are regions
+ * of one buffer, b_images, starting at the element offsets of the uniform rt_image_base (x, y, z,
+ * w): Mesa counts every declared std430 block against GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS (16
+ * there and on many drivers), and one block a image would need 18 with the frame. */
 #ifndef RT_KERNELS_RENDER_LAYOUT_H
 #define RT_KERNELS_RENDER_LAYOUT_H
 #include "layout.h"
@@ -125,9 +129,8 @@ layout(std430, binding = 9) readonly buffer RtIndicesBuf { uint b_indices[]; };
 layout(std430, binding = 10) readonly buffer RtNormalsBuf { float b_normals[]; };
 layout(std430, binding = 11) readonly buffer RtUvsBuf { float b_uvs[]; };
 layout(std430, binding = 12) buffer RtGBufBuf { RtGBufferTexel b_gbuf[]; };
-layout(std430, binding = 13) buffer RtLowresBuf { vec4 b_lowres[]; };
-layout(std430, binding = 14) buffer RtRowsBuf { vec4 b_rows[]; };
-layout(std430, binding = 15) buffer RtUpsampledBuf { vec4 b_upsampled[]; };
+layout(std430, binding = 13) buffer RtImagesBuf { vec4 b_images[]; };
+uniform uvec4 rt_image_base;
 layout(std430, binding = 16) readonly buffer RtPositionsBuf { float b_positions[]; };
 #define RT_MATERIAL(kg, i) b_materials[(i)]
 #define RT_INST_MATERIAL(kg, i) b_inst_materials[(i)]
@@ -139,9 +142,10 @@ layout(std430, binding = 16) readonly buffer RtPositionsBuf { float b_positions[
 #define RT_NORMAL_F(kg, i) b_normals[(i)]
 #define RT_UV_F(kg, i) b_uvs[(i)]
 #define RT_GBUF(kg, i) b_gbuf[(i)]
-#define RT_LOWRES(kg, i) b_lowres[(i)]
-#define RT_ROWS(kg, i) b_rows[(i)]
-#define RT_UPSAMPLED(kg, i) b_upsampled[(i)]
+#define RT_LOWRES(kg, i) b_images[rt_image_base.x + (i)]
+#define RT_ROWS(kg, i) b_images[rt_image_base.y + (i)]
+#define RT_UPSAMPLED(kg, i) b_images[rt_image_base.z + (i)]
+#define RT_COLOR(kg, i) b_images[rt_image_base.w + (i)]
 #else
 typedef struct RtRenderData {
     const RtMaterial *materials;
