@@ -51,8 +51,6 @@ static const rt_gl_layout_member gbuffer_members[] = {
     RT_GL_MEMBER(RtGBufferTexel, bary_u),       RT_GL_MEMBER(RtGBufferTexel, bary_v),
     RT_GL_MEMBER(RtGBufferTexel, pad0),         RT_GL_MEMBER(RtGBufferTexel, pad1),
 };
-/* RtFrame is not a buffer of render_layout.h: the pass entry points (shaders/NAME.comp) read it as
- * "RtFrame b_frame;" at binding 17. */
 static const rt_gl_layout_member frame_members[] = {
     RT_GL_ARRAY_MEMBER(RtFrame, cam_pos),   RT_GL_MEMBER(RtFrame, width),
     RT_GL_ARRAY_MEMBER(RtFrame, cam_fwd),   RT_GL_MEMBER(RtFrame, height),
@@ -66,6 +64,12 @@ static const rt_gl_layout_member frame_members[] = {
     RT_GL_MEMBER(RtFrame, radius),          RT_GL_MEMBER(RtFrame, tile_x0),
     RT_GL_MEMBER(RtFrame, tile_y0),         RT_GL_MEMBER(RtFrame, pad0),
 };
+static const rt_gl_layout_member bases_members[] = {
+    RT_GL_MEMBER(RtBufferBases, positions), RT_GL_MEMBER(RtBufferBases, normals),
+    RT_GL_MEMBER(RtBufferBases, uvs),       RT_GL_MEMBER(RtBufferBases, lowres),
+    RT_GL_MEMBER(RtBufferBases, rows),      RT_GL_MEMBER(RtBufferBases, upsampled),
+    RT_GL_MEMBER(RtBufferBases, color),     RT_GL_MEMBER(RtBufferBases, pad0),
+};
 
 /* One line per struct the GPU reads; the variables are those layout.h / render_layout.h declare. */
 const rt_gl_layout_struct rt_gl_layout_kernels[] = {
@@ -78,6 +82,7 @@ const rt_gl_layout_struct rt_gl_layout_kernels[] = {
     RT_GL_LAYOUT(RtMeshAttr, "b_mesh_attrs", 1, mesh_attr_members),
     RT_GL_LAYOUT(RtGBufferTexel, "b_gbuf", 1, gbuffer_members),
     RT_GL_LAYOUT(RtFrame, "b_frame", 0, frame_members),
+    RT_GL_LAYOUT(RtBufferBases, "b_bases", 0, bases_members),
 };
 const int rt_gl_layout_kernels_count = (int)(sizeof rt_gl_layout_kernels / sizeof rt_gl_layout_kernels[0]);
 
@@ -98,6 +103,12 @@ static rt_status check_struct(const rt_gl_program *prog, const rt_gl_layout_stru
         return rt_fail(RT_ERR_RUNTIME, "GL layout: %s has more than %d members in its table", s->type, (int)sizeof seen);
     GLint block = -1;
     *used = 0;
+    /* A struct that shares its block with another variable (b_frame and b_bases) starts at the
+     * smallest offset of its members: offsets are compared relative to that. */
+    GLint base = -1;
+    for (int v = 0; v < nv; ++v)
+        if (!strncmp(vars[v].name, prefix, plen) && (base < 0 || vars[v].offset < base))
+            base = vars[v].offset;
     for (int v = 0; v < nv; ++v) {
         if (strncmp(vars[v].name, prefix, plen))
             continue;
@@ -118,9 +129,9 @@ static rt_status check_struct(const rt_gl_program *prog, const rt_gl_layout_stru
                            entry, s->type, member, vars[v].offset);
         const rt_gl_layout_member *cm = &s->members[m];
         seen[m] = 1;
-        if ((uint32_t)vars[v].offset != cm->offset)
+        if ((uint32_t)(vars[v].offset - base) != cm->offset)
             return rt_fail(RT_ERR_RUNTIME, "GL layout: %s: %s.%s is at offset %u in C but %d in the program", entry,
-                           s->type, member, cm->offset, vars[v].offset);
+                           s->type, member, cm->offset, vars[v].offset - base);
         if ((uint32_t)vars[v].array_stride != cm->array_stride)
             return rt_fail(RT_ERR_RUNTIME, "GL layout: %s: %s.%s has array stride %u in C but %d in the program", entry,
                            s->type, member, cm->array_stride, vars[v].array_stride);
@@ -134,7 +145,10 @@ static rt_status check_struct(const rt_gl_program *prog, const rt_gl_layout_stru
         if (!seen[m])
             return rt_fail(RT_ERR_RUNTIME, "GL layout: %s: %s.%s of the C layout table is not in the program's %s", entry,
                            s->type, s->members[m].name, s->variable);
-    if (!s->array) {
+    int shared = 0; /* other variables in the same block (RtConstsBuf: b_frame, b_bases) */
+    for (int v = 0; v < nv; ++v)
+        shared |= vars[v].block == block && strncmp(vars[v].name, prefix, plen) != 0;
+    if (!s->array && !shared) {
         const GLenum prop = GL_BUFFER_DATA_SIZE;
         GLint size = -1;
         rt_glt.GetProgramResourceiv(prog->id, GL_SHADER_STORAGE_BLOCK, (GLuint)block, 1, &prop, 1, NULL, &size);

@@ -1,11 +1,11 @@
 /* gl_render.c - the GL compute renderer (rt_gl_render.h): buffers, the pass sequence, timers. */
 #include "rt_gl_render.h"
-#include "gl_table.h"
 #include <stdlib.h>
 #include <string.h>
 
+/* Indices are the bindings of layout.h (0..3) and render_layout.h (4..13). */
 enum {
-    BUF_NODES = 0, /* bindings 0..16 are those of layout.h and render_layout.h */
+    BUF_NODES = 0,
     BUF_TRIS,
     BUF_INSTANCES,
     BUF_HEADER,
@@ -15,21 +15,24 @@ enum {
     BUF_TEXELS,
     BUF_MESH_ATTRS,
     BUF_INDICES,
-    BUF_NORMALS,
-    BUF_UVS,
+    BUF_VFLOATS, /* positions | normals | uvs, at b_bases.positions, .normals, .uvs */
     BUF_GBUF,
-    BUF_IMAGES, /* lowres, rows, upsampled and colour: regions of one buffer (render_layout.h) */
-    BUF_UNUSED14,
-    BUF_UNUSED15,
-    BUF_POSITIONS,
-    BUF_FRAME,
+    BUF_IMAGES,  /* lowres | rows | upsampled | colour, at b_bases.lowres, ... */
+    BUF_CONSTS,  /* RtFrame b_frame; RtBufferBases b_bases */
     BUF_COUNT
 };
 
 static const char *const g_buf_names[BUF_COUNT] = {
     "nodes", "triangles", "instances", "scene header", "materials", "instance materials",
-    "textures", "texels", "mesh attributes", "indices", "normals", "uvs", "G-buffer",
-    "pass images", "", "", "positions", "frame"};
+    "textures", "texels", "mesh attributes", "indices", "vertex floats", "G-buffer",
+    "pass images", "frame constants"};
+
+/* b_frame and b_bases as one std430 block (render_layout.h's RtConstsBuf) */
+typedef struct consts {
+    RtFrame frame;
+    RtBufferBases bases;
+} consts;
+_Static_assert(sizeof(consts) == 160, "RtConstsBuf");
 
 static const char *const g_pass_entry[RT_PASS_COUNT] = {
     "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
@@ -40,13 +43,12 @@ struct rt_gl_renderer {
     rt_gl *gl;
     uint32_t tile;
     rt_gl_program *prog[RT_PASS_COUNT];
-    GLint image_base[RT_PASS_COUNT]; /* location of "uvec4 rt_image_base", -1 if unused */
     rt_gl_buffer buf[BUF_COUNT];
     int layouts_checked;
     uint64_t scene_bytes;
     int have_scene;
     uint32_t img_w, img_h, img_lw, img_lh, img_scale; /* what the frame images were made for */
-    uint32_t base[4]; /* element offsets of lowres, rows, upsampled, colour in the images */
+    RtBufferBases bases;
 };
 
 static void destroy_images(rt_gl_renderer *r)
@@ -58,8 +60,8 @@ static void destroy_images(rt_gl_renderer *r)
 
 static void destroy_scene(rt_gl_renderer *r)
 {
-    for (int b = BUF_NODES; b <= BUF_POSITIONS; ++b)
-        if (b < BUF_GBUF || b > BUF_UNUSED15)
+    for (int b = BUF_NODES; b < BUF_COUNT; ++b)
+        if (b != BUF_GBUF && b != BUF_IMAGES && b != BUF_CONSTS)
             rt_gl_buffer_destroy(r->gl, &r->buf[b]);
     r->scene_bytes = 0;
     r->have_scene = 0;
@@ -80,8 +82,6 @@ rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out)
         if (st == RT_OK)
             st = rt_gl_layout_check(r->prog[p], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
         r->layouts_checked += n;
-        if (st == RT_OK)
-            r->image_base[p] = rt_glt.GetUniformLocation(rt_gl_program_id(r->prog[p]), "rt_image_base");
     }
     if (st != RT_OK) {
         rt_gl_renderer_release(r);
@@ -97,7 +97,7 @@ void rt_gl_renderer_release(rt_gl_renderer *r)
         return;
     destroy_images(r);
     destroy_scene(r);
-    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_FRAME]);
+    rt_gl_buffer_destroy(r->gl, &r->buf[BUF_CONSTS]);
     for (int p = 0; p < RT_PASS_COUNT; ++p)
         rt_gl_program_release(r->prog[p]);
     free(r);
@@ -137,12 +137,23 @@ rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, con
         st = upload(r, BUF_MESH_ATTRS, rd->mesh_attrs_bytes, rd->mesh_attrs);
     if (st == RT_OK)
         st = upload(r, BUF_INDICES, rd->indices_bytes, rd->indices);
+    /* the vertex floats: positions, normals, uvs back to back */
+    const uint64_t vf = (uint64_t)rd->positions_bytes + rd->normals_bytes + rd->uvs_bytes;
+    if (st == RT_OK && vf / 4u > UINT32_MAX)
+        st = rt_fail(RT_ERR_RUNTIME, "GL renderer: %llu vertex floats exceed 32-bit indices; use --backend cpu",
+                     (unsigned long long)(vf / 4u));
     if (st == RT_OK)
-        st = upload(r, BUF_POSITIONS, rd->positions_bytes, rd->positions);
+        st = upload(r, BUF_VFLOATS, vf, NULL);
     if (st == RT_OK)
-        st = upload(r, BUF_NORMALS, rd->normals_bytes, rd->normals);
+        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], 0, rd->positions_bytes, rd->positions);
     if (st == RT_OK)
-        st = upload(r, BUF_UVS, rd->uvs_bytes, rd->uvs);
+        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], rd->positions_bytes, rd->normals_bytes, rd->normals);
+    if (st == RT_OK)
+        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], (uint64_t)rd->positions_bytes + rd->normals_bytes,
+                                 rd->uvs_bytes, rd->uvs);
+    r->bases.positions = 0;
+    r->bases.normals = (uint32_t)(rd->positions_bytes / 4u);
+    r->bases.uvs = (uint32_t)((rd->positions_bytes + rd->normals_bytes) / 4u);
     if (st != RT_OK) {
         destroy_scene(r);
         return st;
@@ -162,10 +173,16 @@ static rt_status make_images(rt_gl_renderer *r, const RtFrame *f)
     const uint64_t rows = f->scale == 1u ? 0u : (uint64_t)f->width * f->lo_height;
     const uint64_t up = f->scale == 1u ? 0u : full;
     /* lowres | rows | upsampled | colour; at scale 1 upsampled is lowres */
-    r->base[0] = 0;
-    r->base[1] = (uint32_t)lo;
-    r->base[2] = f->scale == 1u ? 0u : (uint32_t)(lo + rows);
-    r->base[3] = (uint32_t)(lo + rows + up);
+    if ((lo + rows + up + full) * sizeof(vec4) > (uint64_t)rt_gl_get_info(r->gl)->max_ssbo_block_size ||
+        lo + rows + up + full > UINT32_MAX)
+        return rt_fail(RT_ERR_RUNTIME, "GL renderer: the pass images of a %ux%u frame (%.1f MiB) exceed the "
+                                       "driver's storage block size; use a smaller --size or --backend cpu",
+                       f->width, f->height, (double)((lo + rows + up + full) * sizeof(vec4)) / 1048576.0);
+    r->bases.lowres = 0;
+    r->bases.rows = (uint32_t)lo;
+    r->bases.upsampled = f->scale == 1u ? 0u : (uint32_t)(lo + rows);
+    r->bases.color = (uint32_t)(lo + rows + up);
+    r->bases.pad0 = 0;
     rt_status st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_GBUF], full * sizeof(RtGBufferTexel), NULL,
                                        &r->buf[BUF_GBUF]);
     if (st == RT_OK)
@@ -190,9 +207,6 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     d.width = w;
     d.height = h;
     d.tile_width = d.tile_height = r->tile;
-    if (r->image_base[p] >= 0)
-        rt_glt.ProgramUniform4ui(rt_gl_program_id(r->prog[p]), r->image_base[p], r->base[0], r->base[1],
-                                 r->base[2], r->base[3]);
     rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[p]);
     if (st == RT_OK)
         st = rt_gl_dispatch_run(r->gl, r->prog[p], &d);
@@ -226,13 +240,15 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     rt_status st = make_images(r, frame);
     if (st != RT_OK)
         return st;
-    RtFrame f = *frame;
-    f.tile_x0 = 0; /* the entry points add the dispatch layer's rt_tile_origin themselves */
-    f.tile_y0 = 0;
-    if (!r->buf[BUF_FRAME].id)
-        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_FRAME], sizeof f, &f, &r->buf[BUF_FRAME]);
+    consts c;
+    c.frame = *frame;
+    c.frame.tile_x0 = 0; /* the entry points add the dispatch layer's rt_tile_origin themselves */
+    c.frame.tile_y0 = 0;
+    c.bases = r->bases;
+    if (!r->buf[BUF_CONSTS].id)
+        st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_CONSTS], sizeof c, &c, &r->buf[BUF_CONSTS]);
     else
-        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_FRAME], 0, sizeof f, &f);
+        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_CONSTS], 0, sizeof c, &c);
     if (st != RT_OK)
         return st;
     for (int b = 0; b < BUF_COUNT; ++b)
@@ -276,15 +292,15 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     const uint64_t v4 = sizeof(vec4);
     st = download(r, BUF_GBUF, 0, (void **)&out->gbuf, full * sizeof(RtGBufferTexel));
     if (st == RT_OK)
-        st = download(r, BUF_IMAGES, r->base[0] * v4, (void **)&out->lowres, lo * v4);
+        st = download(r, BUF_IMAGES, (uint64_t)r->bases.lowres * v4, (void **)&out->lowres, lo * v4);
     if (st == RT_OK && s == 2u)
-        st = download(r, BUF_IMAGES, r->base[1] * v4, (void **)&out->rows, (uint64_t)w * lh * v4);
+        st = download(r, BUF_IMAGES, (uint64_t)r->bases.rows * v4, (void **)&out->rows, (uint64_t)w * lh * v4);
     if (st == RT_OK && s == 2u)
-        st = download(r, BUF_IMAGES, r->base[2] * v4, (void **)&out->upsampled, full * v4);
+        st = download(r, BUF_IMAGES, (uint64_t)r->bases.upsampled * v4, (void **)&out->upsampled, full * v4);
     if (st == RT_OK && s == 1u)
         out->upsampled = out->lowres;
     if (st == RT_OK)
-        st = download(r, BUF_IMAGES, r->base[3] * v4, (void **)&out->color, full * v4);
+        st = download(r, BUF_IMAGES, (uint64_t)r->bases.color * v4, (void **)&out->color, full * v4);
     if (st != RT_OK) {
         if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
             out->upsampled = out->lowres;

@@ -36,7 +36,6 @@
     X(PFNGLUSEPROGRAMPROC, UseProgram)                                                            \
     X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                                            \
     X(PFNGLPROGRAMUNIFORM2UIPROC, ProgramUniform2ui)                                              \
-    X(PFNGLPROGRAMUNIFORM4UIPROC, ProgramUniform4ui)                                              \
     X(PFNGLGETPROGRAMINTERFACEIVPROC, GetProgramInterfaceiv)                                      \
     X(PFNGLGETPROGRAMRESOURCEIVPROC, GetProgramResourceiv)                                        \
     X(PFNGLGETPROGRAMRESOURCENAMEPROC, GetProgramResourceName)                                    \

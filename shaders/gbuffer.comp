@@ -3,7 +3,6 @@
 #include "core/kernels/gbuffer.h"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(std430, binding = 17) readonly buffer RtFrameBuf { RtFrame b_frame; };
 uniform uvec2 rt_tile_origin;
 
 void main()
