@@ -10,7 +10,8 @@
  *             it inherits the CPU's Embree cross-check (tests/test_embree_crosscheck.c);
  *   image     the 8-bit sRGB images (compose.h's tone map): mean |delta| <= 0.1 % of full scale
  *             and 99.9th percentile <= 2 %; the Monte Carlo noise at this spp (the CPU at seeds 0
- *             and 1) is printed with the same statistics for comparison.
+ *             and 1) is printed with the same statistics for comparison. glTF scenes are lit by
+ *             a uniform environment of 0.6 besides their emitters.
  * A failing scene writes CPU, GL and diff images (PPM) to RT_BINARY_DIR/gl_render_fail/. */
 #include "rt_test.h"
 #include "backend_gl/rt_gl_render.h"
@@ -140,6 +141,10 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     fo.bounces = 2;
     fo.scale = scale;
     fo.seed = 0;
+    if (strncmp(arg, "builtin:", 8)) { /* glTF scenes bring no light of their own beyond emitters */
+        fo.env_set = 1;
+        fo.env[0] = fo.env[1] = fo.env[2] = 0.6f;
+    }
     RtFrame frame, frame1;
     REQUIRE(rt_frame_make(scene, &fo, &frame) == RT_OK, "%s", rt_last_error());
     fo.seed = 1;

@@ -1,0 +1,187 @@
+#!/bin/sh
+# gpu_bench.sh - the GL renderer on the H100 machine (issue 4, item 7).
+#
+#   experiments/gpu_bench.sh prepare   here: builds the lean binary (CMakePresets.json's "lean",
+#                                      plus OpenEXR for the reference images), collects it, the
+#                                      few shared libraries it still needs and the scenes into
+#                                      build/gpu_bench/ (ignored by git, about 35 MiB), and renders
+#                                      the CPU reference images of three scenes there (ref/).
+#   experiments/gpu_bench.sh run       there (or here under EGL on Mesa): kernel-check and the
+#                                      reference scenes on the GPU against the CPU reference, then
+#                                      every scene at 1920x1080, 1 spp, 2 bounces, indirect scale 1
+#                                      and 2, per-pass GPU medians of >= 20 frames after a warm-up;
+#                                      the CPU backend's figures at 320x180 for scale. A markdown
+#                                      table goes to stdout and to $OUT/gpu_bench.md if $OUT is set.
+#
+# On the device (carry build/gpu_bench and .gl):
+#   for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; experiments/gpu_bench.sh run
+# Environment for a try on llvmpipe: BENCH_SIZE=64x36 BENCH_FRAMES=2 BENCH_CPU_SIZE=32x18
+# BENCH_SCENES="damaged_helmet/DamagedHelmet.glb" (a subset, paths under scenes/).
+set -eu
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+dist="$root/build/gpu_bench"
+ref_size=160x90
+ref_args="--spp 1 --bounces 2 --indirect-scale 2 --seed 0"
+ref_scenes="builtin:cornell damaged_helmet/DamagedHelmet.glb two_cylinder_engine/2CylinderEngine.glb"
+
+scene_path() { # builtin:NAME stays, anything else is under the collected scenes
+    case "$1" in builtin:*) echo "$1" ;; *) echo "$dist/scenes/$1" ;; esac
+}
+tag_of() { echo "$1" | sed 's|.*/||; s|\..*||; s|:|_|'; }
+
+prepare() {
+    cd "$root"
+    cmake --preset lean -DRT_WITH_EXR=ON >/dev/null
+    cmake --build --preset lean -j2 >/dev/null
+    rm -rf "$dist"
+    mkdir -p "$dist/bin" "$dist/lib" "$dist/ref"
+    cp build/lean/ropetrace "$dist/bin/"
+    git rev-parse --short HEAD >"$dist/commit" 2>/dev/null || echo unknown >"$dist/commit"
+    # Every shared library except glibc's own and the GL stack (libEGL comes from the driver and
+    # glvnd at run time and is dlopen'ed, never linked).
+    ldd "$dist/bin/ropetrace" | awk '/=> \//{print $3}' | while read -r lib; do
+        case "$(basename "$lib")" in
+        libc.so*|libm.so*|libdl.so*|libpthread.so*|librt.so*|ld-linux*) ;;
+        *) cp -L "$lib" "$dist/lib/" ;;
+        esac
+    done
+    if ldd "$dist/bin/ropetrace" | grep -qiE 'libGL|libEGL|libOSMesa'; then
+        echo "gpu_bench: the lean binary links a GL library; it must dlopen them" >&2
+        exit 1
+    fi
+    cp -r "$root/../shared/scenes" "$dist/scenes"
+    chmod -R u+w "$dist/scenes"
+    for s in $ref_scenes; do
+        t=$(tag_of "$s")
+        LD_LIBRARY_PATH="$dist/lib" "$dist/bin/ropetrace" render "$(scene_path "$s")" --backend cpu \
+            --size $ref_size $ref_args --quiet -o "$dist/ref/$t.exr"
+    done
+    echo "gpu_bench: prepared $dist ($(du -sh "$dist" | cut -f1)): binary, libraries:" \
+        "$(ls "$dist/lib" | tr '\n' ' ')"
+    echo "gpu_bench: CPU references: $(ls "$dist/ref" | tr '\n' ' ')"
+}
+
+json_num() { # json_num FILE KEY: the first number after "KEY":
+    sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
+}
+
+run() {
+    cd "$root"
+    [ -x "$dist/bin/ropetrace" ] || { echo "gpu_bench: run 'experiments/gpu_bench.sh prepare' first" >&2; exit 1; }
+    export LD_LIBRARY_PATH="$dist/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+    export RT_SOURCE_ROOT="$root" # the shaders and kernel headers of this checkout
+    rt="$dist/bin/ropetrace"
+    size=${BENCH_SIZE:-1920x1080}
+    frames=${BENCH_FRAMES:-21}
+    cpu_size=${BENCH_CPU_SIZE:-320x180}
+    tmp=$(mktemp -d)
+    md="$tmp/gpu_bench.md"
+    if ! "$rt" kernel-check numeric --gl-platform egl --quiet >"$tmp/egl.log" 2>&1; then
+        export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+        "$rt" kernel-check numeric --gl-platform egl --quiet >"$tmp/egl.log" 2>&1 ||
+            { cat "$tmp/egl.log" >&2; echo "gpu_bench: no EGL context" >&2; exit 1; }
+    fi
+    gpu=$(sed -n 's/^kernel-check: GL //p' "$tmp/egl.log" | head -n 1)
+    driver=$(command -v nvidia-smi >/dev/null 2>&1 &&
+        nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>/dev/null | head -n 1 || echo "n/a")
+    {
+        echo "# GL renderer benchmark"
+        echo
+        echo "- date: $(date -u '+%Y-%m-%d %H:%M UTC'); commit: $(cat "$dist/commit") (of the binary)"
+        echo "- GL: $gpu"
+        echo "- GPU, driver (nvidia-smi): $driver"
+        echo "- CPU: $(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1), $(nproc) threads"
+        echo
+        echo "## Agreement with the CPU backend"
+        echo
+    } >"$md"
+
+    # 1. every kernel, bit for bit, on the reference scenes
+    ks=""
+    for s in $ref_scenes; do ks="$ks --scene $(scene_path "$s")"; done
+    # shellcheck disable=SC2086
+    if "$rt" kernel-check --gl-platform egl --quiet $ks >"$tmp/kc.log" 2>&1; then kc=passed; else kc=FAILED; fi
+    echo "- kernel-check ($ref_scenes): **$kc**; $(tail -n 1 "$tmp/kc.log" | sed 's/^kernel-check: //')" >>"$md"
+    grep -v ' 0 differ$' "$tmp/kc.log" | grep -v '^kernel-check: \(GL\|passed\|FAILED\)' | sed 's/^/    /' >>"$md" || true
+
+    # 2. the reference renders: GL here vs CPU there, and CPU here vs CPU there
+    echo >>"$md"
+    echo "| reference scene ($ref_size, $ref_args) | GL vs CPU ref: mean / max % of 255 | pixels > 1 % | CPU here vs ref: max |" >>"$md"
+    echo "|---|---|---|---|" >>"$md"
+    for s in $ref_scenes; do
+        t=$(tag_of "$s")
+        "$rt" render "$(scene_path "$s")" --backend gl --gl-platform egl --size $ref_size $ref_args --quiet \
+            -o "$tmp/${t}_gl.exr"
+        "$rt" render "$(scene_path "$s")" --backend cpu --size $ref_size $ref_args --quiet -o "$tmp/${t}_cpu.exr"
+        "$rt" diff "$dist/ref/$t.exr" "$tmp/${t}_gl.exr" --json >"$tmp/d_gl.json"
+        "$rt" diff "$dist/ref/$t.exr" "$tmp/${t}_cpu.exr" --json >"$tmp/d_cpu.json"
+        echo "| $s | $(json_num "$tmp/d_gl.json" mean) / $(json_num "$tmp/d_gl.json" max) |" \
+            "$(json_num "$tmp/d_gl.json" over_1) | $(json_num "$tmp/d_cpu.json" max) |" >>"$md"
+    done
+
+    # 3. every scene on the GPU
+    {
+        echo
+        echo "## GPU: $size, 1 spp, 2 bounces, per-pass GPU ms (median of $((frames - 1)) frames after 1 warm-up)"
+        echo
+        echo "Mrays/s: primary = pixels / gbuffer (G-buffer shading included); bounce = the bounce rays"
+        echo "issued at most (low-res hit pixels x spp x bounces; paths that leave the scene stop early) / indirect."
+        echo
+        echo "| scene | triangles | scale | gbuffer | indirect | rows | cols | compose | total | primary Mrays/s | bounce Mrays/s (<=) |"
+        echo "|---|---|---|---|---|---|---|---|---|---|---|"
+    } >>"$md"
+    scenes=${BENCH_SCENES:-$(cd "$dist/scenes" && find . -name '*.glb' -o -name '*.gltf' | sed 's|^\./||' | sort)}
+    for s in $scenes; do
+        for scale in 1 2; do
+            if ! "$rt" render "$(scene_path "$s")" --backend gl --gl-platform egl --size "$size" --spp 1 \
+                --bounces 2 --indirect-scale $scale --frames "$frames" --stats "$tmp/st.json" \
+                >"$tmp/r.log" 2>&1; then
+                echo "| $s | | $scale | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
+                continue
+            fi
+            tris=$(json_num "$tmp/st.json" triangles)
+            grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc=$scale '{
+                for (i = 2; i < NF; i += 2) v[$i] = $(i + 1)
+                tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["compose_ms"]
+                printf "| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f |\n", s, t, sc,
+                    v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["compose_ms"], tot,
+                    (v["gbuffer_ms"] > 0 ? v["primary_rays"] / (v["gbuffer_ms"] * 1e3) : 0),
+                    (v["indirect_ms"] > 0 ? v["bounce_rays_max"] / (v["indirect_ms"] * 1e3) : 0) }' >>"$md"
+        done
+    done
+
+    # 4. the CPU backend for scale
+    {
+        echo
+        echo "## CPU backend: $cpu_size, 1 spp, 2 bounces, scale 1, $(nproc) threads (wall ms, one frame)"
+        echo
+        echo "| scene | gbuffer | indirect | compose | primary Mrays/s | bounce Mrays/s (<=) |"
+        echo "|---|---|---|---|---|---|"
+    } >>"$md"
+    cw=${cpu_size%x*}
+    ch=${cpu_size#*x}
+    for s in $ref_scenes; do
+        "$rt" render "$(scene_path "$s")" --backend cpu --size "$cpu_size" --spp 1 --bounces 2 --indirect-scale 1 \
+            --quiet --stats "$tmp/c.json"
+        g=$(json_num "$tmp/c.json" gbuffer_ms)
+        i=$(json_num "$tmp/c.json" indirect_ms)
+        c=$(json_num "$tmp/c.json" compose_ms)
+        awk -v s="$s" -v g="$g" -v i="$i" -v c="$c" -v n=$((cw * ch)) 'BEGIN {
+            printf "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", s, g, i, c, (g > 0 ? n / (g * 1e3) : 0),
+                (i > 0 ? 2 * n / (i * 1e3) : 0) }' >>"$md"
+    done
+    cat "$md"
+    if [ -n "${OUT:-}" ]; then
+        cp "$md" "$OUT/gpu_bench.md"
+        cp "$tmp/kc.log" "$OUT/kernel_check.log"
+    fi
+    rm -rf "$tmp"
+    [ "$kc" = passed ]
+}
+
+case "${1:-}" in
+prepare) prepare ;;
+run) run ;;
+*) echo "usage: experiments/gpu_bench.sh prepare|run" >&2; exit 2 ;;
+esac
