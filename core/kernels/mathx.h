@@ -83,10 +83,10 @@ RT_FN vec2 rt_cos_sin_2pi(float u)
     if (quadrant == 0u)
         return make_vec2(c, s);
     if (quadrant == 1u)
-        return make_vec2(-s, c);
+        return make_vec2(rt_negf(s), c);
     if (quadrant == 2u)
-        return make_vec2(-c, -s);
-    return make_vec2(s, -c);
+        return make_vec2(rt_negf(c), rt_negf(s));
+    return make_vec2(s, rt_negf(c));
 }
 
 RT_FN float rt_powu(float x, uint n)

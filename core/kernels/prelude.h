@@ -110,7 +110,11 @@ RT_FN vec3 v3_add(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x + b.x, a.y
 RT_FN vec3 v3_sub(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x - b.x, a.y - b.y, a.z - b.z); return r; }
 RT_FN vec3 v3_mul(vec3 a, vec3 b) { RT_PRECISE vec3 r = make_vec3(a.x * b.x, a.y * b.y, a.z * b.z); return r; }
 RT_FN vec3 v3_scale(vec3 a, float s) { RT_PRECISE vec3 r = make_vec3(a.x * s, a.y * s, a.z * s); return r; }
-RT_FN vec3 v3_neg(vec3 a) { return make_vec3(-a.x, -a.y, -a.z); }
+/* Negation flips the sign bit: NVIDIA's GLSL compiler may turn -x into 0 - x, which makes
+ * -(+0) = +0 where C gives -0 (found by kernel-check on an H100). Kernels negate floats with
+ * rt_negf wherever the sign of a zero can reach an output. */
+RT_FN float rt_negf(float a) { return rt_as_float(rt_as_uint(a) ^ 0x80000000u); }
+RT_FN vec3 v3_neg(vec3 a) { return make_vec3(rt_negf(a.x), rt_negf(a.y), rt_negf(a.z)); }
 RT_FN vec3 v3_min(vec3 a, vec3 b) { return make_vec3(rt_minf(a.x, b.x), rt_minf(a.y, b.y), rt_minf(a.z, b.z)); }
 RT_FN vec3 v3_max(vec3 a, vec3 b) { return make_vec3(rt_maxf(a.x, b.x), rt_maxf(a.y, b.y), rt_maxf(a.z, b.z)); }
 RT_FN vec3 v3_abs(vec3 a) { return make_vec3(rt_absf(a.x), rt_absf(a.y), rt_absf(a.z)); }

@@ -25,10 +25,11 @@ RT_STRUCT_END(RtOnb)
 RT_FN RtOnb rt_onb_from_normal(vec3 n)
 {
     RT_PRECISE float sgn = rt_copysignf(1.0f, n.z);
-    RT_PRECISE float a = -rt_rcp(sgn + n.z);
+    RT_PRECISE float a = rt_negf(rt_rcp(sgn + n.z));
     RT_PRECISE float b = n.x * n.y * a;
-    RT_PRECISE vec3 t = make_vec3(1.0f + sgn * n.x * n.x * a, sgn * b, -sgn * n.x);
-    RT_PRECISE vec3 bt = make_vec3(b, sgn + n.y * n.y * a, -n.y);
+    RT_PRECISE float sx = sgn * n.x;
+    RT_PRECISE vec3 t = make_vec3(1.0f + sx * n.x * a, sgn * b, rt_negf(sx));
+    RT_PRECISE vec3 bt = make_vec3(b, sgn + n.y * n.y * a, rt_negf(n.y));
     RtOnb o;
     o.t = t;
     o.b = bt;
@@ -99,7 +100,7 @@ RT_FN vec3 rt_sample_ggx_vndf(vec3 v, float alpha, float u1, float u2)
     RT_PRECISE float lensq = vh.x * vh.x + vh.y * vh.y;
     RT_PRECISE vec3 t1 = make_vec3(1.0f, 0.0f, 0.0f);
     if (lensq > 0.0f)
-        t1 = v3_scale(make_vec3(-vh.y, vh.x, 0.0f), rt_rsqrt(lensq));
+        t1 = v3_scale(make_vec3(rt_negf(vh.y), vh.x, 0.0f), rt_rsqrt(lensq));
     RT_PRECISE vec3 t2 = v3_cross(vh, t1);
     /* a point on the disk, warped towards the visible half */
     RT_PRECISE float r = rt_sqrt(u1);

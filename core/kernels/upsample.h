@@ -41,7 +41,7 @@ RT_FN bool rt_gbuf_is_hit(RtGBufferTexel g) { return g.inst != RT_INVALID_ID; }
 RT_FN float rt_upsample_spatial(RtFrame f, uint d)
 {
     RT_PRECISE float a = rt_div(2.0f * rt_uint_to_float(d), f.sigma_spatial);
-    RT_PRECISE float e = -(a * a);
+    RT_PRECISE float e = rt_negf(a * a);
     RT_PRECISE float r = rt_exp(e);
     return r;
 }
@@ -53,7 +53,7 @@ RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
     RT_PRECISE float a = tol > 0.0f ? rt_div(dz, tol) : (dz == 0.0f ? 0.0f : 1.0e4f);
     RT_PRECISE float nd = p.ns[0] * q.ns[0] + p.ns[1] * q.ns[1] + p.ns[2] * q.ns[2];
     RT_PRECISE float k = rt_maxf(f.sigma_normal, 0.0f) + 0.5f;
-    RT_PRECISE float e = -(a * a);
+    RT_PRECISE float e = rt_negf(a * a);
     RT_PRECISE float g = rt_exp(e) * rt_powu(rt_maxf(nd, 0.0f), rt_float_to_uint(rt_minf(k, 1024.0f)));
     return g;
 }
