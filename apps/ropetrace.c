@@ -3,6 +3,7 @@
 #include "io/rt_io.h"
 #include "rt_render_cli.h"
 #include "rt_kcheck_cli.h"
+#include "rt_pixel_cli.h"
 #include <string.h>
 
 static const rt_cmd g_cmds[] = {
@@ -15,6 +16,8 @@ static const rt_cmd g_cmds[] = {
     {"depth", "ray-cast the scene's camera into a depth or nodes-visited PNG", rt_cmd_depth,
      rt_help_depth},
     {"render", "render the scene (CPU backend) to EXR (radiance + AOVs) and/or PNG", rt_cmd_render, rt_help_render},
+    {"pixel", "re-run one pixel of a render: its ray, traversal steps, paths and values",
+     rt_cmd_pixel, rt_help_pixel},
     {"diff", "compare two images: the paper's Table 3 statistics, RMSE and PSNR", rt_cmd_diff, rt_help_diff},
     {"kernel-check", "run every shared kernel on GL and in C and compare bit for bit",
      rt_cmd_kernel_check, rt_help_kernel_check},

@@ -20,6 +20,13 @@
  * and at scale 2 texture detail of the primary hit stays at full resolution.
  * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss).
  *
+ * Path log (C only; empty by default, and always in GLSL): RT_PATH_SCATTER(s, b, sp, ul, bs, w,
+ * thr) after vertex b of path s sampled its BSDF (sp the vertex, ul the lobe number, bs the
+ * sample, w its weight as applied, thr the throughput after it), RT_PATH_SEGMENT(s, b, ray, hit,
+ * le, radiance) after the ray leaving that vertex was traced (le: the emission or environment it
+ * brought back, radiance: the path's sum so far), RT_PATH_END(s, radiance) after path s. Define
+ * them before including this header to print one pixel's paths (apps/cmd_pixel.c).
+ *
  * No RT_PRECISE locals here: every operation is inside an RT_PRECISE helper (v3_*, rt_div, ...),
  * and glslang's precise propagation through these loop-carried values takes exponential memory
  * (a precise local in the path loop exhausted 4 GiB in glslangValidator 12). */
@@ -32,6 +39,16 @@
 #include "material.h"
 #include "spawn.h"
 #include "gbuffer.h"
+
+#ifndef RT_PATH_SCATTER
+#define RT_PATH_SCATTER(s, b, sp, ul, bs, w, thr)
+#endif
+#ifndef RT_PATH_SEGMENT
+#define RT_PATH_SEGMENT(s, b, ray, hit, le, radiance)
+#endif
+#ifndef RT_PATH_END
+#define RT_PATH_END(s, radiance)
+#endif
 
 RT_FN vec4 rt_indirect_pixel(RT_KG kg, RtFrame f, uint lx, uint ly)
 {
@@ -69,20 +86,24 @@ RT_FN vec4 rt_indirect_pixel(RT_KG kg, RtFrame f, uint lx, uint ly)
             if (b == 0u)
                 w = make_vec3(rt_div(w.x, demod.x), rt_div(w.y, demod.y), rt_div(w.z, demod.z));
             thr = v3_mul(thr, w);
+            RT_PATH_SCATTER(s, b, sp, ul, bs, w, thr);
             if (!(v3_max_comp(thr) > 0.0f))
                 break;
             RtRay ray = rt_spawn_ray(sp.pos, sp.err, sp.ng, bs.dir);
             RtHit hit = rt_trace_spawned(kg, ray, from_inst, from_prim, RT_REF(st));
             if (hit.inst == RT_INVALID_ID) {
                 radiance = v3_add(radiance, v3_mul(thr, env));
+                RT_PATH_SEGMENT(s, b, ray, hit, env, radiance);
                 break;
             }
             sp = rt_shade_hit(kg, ray, hit);
             radiance = v3_add(radiance, v3_mul(thr, sp.surf.emission));
+            RT_PATH_SEGMENT(s, b, ray, hit, sp.surf.emission, radiance);
             wo = v3_neg(bs.dir);
             from_inst = hit.inst;
             from_prim = hit.prim;
         }
+        RT_PATH_END(s, radiance);
         sum = v3_add(sum, radiance);
     }
     vec3 mean = v3_scale(sum, rt_rcp(rt_uint_to_float(f.spp)));
