@@ -43,7 +43,7 @@ void rt_help_render(FILE *out)
 {
     fprintf(out,
             "usage: ropetrace render SCENE [options] -o OUT.exr|OUT.png [-o ...]\n\n"
-            "Renders the scene with the paper's pipeline on the CPU reference backend: a G-buffer\n"
+            "Renders the scene with the paper's pipeline (CPU reference backend, or GL compute): a G-buffer\n"
             "at full resolution, indirect light (N samples, B bounces) at full or half resolution,\n"
             "upsampling guided by depth and normals, and a compose pass. EXR files hold linear\n"
             "radiance (R, G, B) and AOVs (albedo.*, normal.*, depth.Z, id.instance, id.primitive)\n"

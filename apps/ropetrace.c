@@ -14,7 +14,7 @@ static const rt_cmd g_cmds[] = {
      rt_cmd_triangles, rt_help_triangles},
     {"depth", "ray-cast the scene's camera into a depth or nodes-visited PNG", rt_cmd_depth,
      rt_help_depth},
-    {"render", "render the scene (CPU backend) to EXR (radiance + AOVs) and/or PNG", rt_cmd_render, rt_help_render},
+    {"render", "render the scene (CPU or GL backend) to EXR (radiance + AOVs) and/or PNG", rt_cmd_render, rt_help_render},
     {"diff", "compare two images: the paper's Table 3 statistics, RMSE and PSNR", rt_cmd_diff, rt_help_diff},
     {"kernel-check", "run every shared kernel on GL and in C and compare bit for bit",
      rt_cmd_kernel_check, rt_help_kernel_check},

@@ -10,7 +10,7 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../build}
-out=${2:-$here/scale_vs_error.md}
+out=${2:-$here/results/scale_vs_error_cpu.md}
 exe=$build/ropetrace
 size=${SIZE:-640x360}
 spp=${SPP:-16}
