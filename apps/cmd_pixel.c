@@ -11,6 +11,7 @@
  * indirect.h's RT_PATH_* hooks; both are switched on only around the one pixel being explained. */
 #include "rt_cli.h"
 #include "rt_pixel_cli.h"
+#include "rt_render_cli.h"
 #include "core/rt_render_data.h"
 #include "core/rt_frame.h"
 #ifdef RT_HAVE_EXR
@@ -312,7 +313,6 @@ enum {
     OPT_COMPARE
 };
 
-static const char *const g_upsample_names[] = {"nearest", "bilinear", "joint-bilateral"};
 
 void rt_help_pixel(FILE *out)
 {
@@ -354,23 +354,6 @@ typedef struct pixel_opts {
     int json, steps;
     const char *compare;
 } pixel_opts;
-
-/* "R,G,B", three numbers >= 0 (the same rule as render's --env) */
-static int parse_env(const char *s, float env[3])
-{
-    const char *p = s;
-    for (int k = 0; k < 3; ++k) {
-        char *end;
-        double v = strtod(p, &end);
-        if (end == p || !isfinite(v) || v < 0.0 || v > 1e6 || (k < 2 && *end != ','))
-            return rt_cli_usage("pixel", "--env: '%s' is not R,G,B (three numbers >= 0)", s);
-        env[k] = (float)v;
-        p = end + (k < 2);
-    }
-    if (*p)
-        return rt_cli_usage("pixel", "--env: '%s' is not R,G,B (three numbers >= 0)", s);
-    return 0;
-}
 
 static int parse_pixel(const char *s, unsigned long *x, unsigned long *y)
 {
@@ -432,7 +415,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
             break;
         case OPT_CAMERA: bad = rt_cli_parse_uint("pixel", "--camera", optarg, 0, 1u << 20, &p->camera); break;
         case OPT_ENV:
-            bad = parse_env(optarg, p->env);
+            bad = rt_cli_parse_env("pixel", optarg, p->env);
             p->env_set = 1;
             break;
         case OPT_JSON: p->json = 1; break;
@@ -443,17 +426,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
 #endif
             p->compare = optarg;
             break;
-        case OPT_UPSAMPLE: {
-            int found = -1;
-            for (int i = 0; i < 3; ++i)
-                if (strcmp(optarg, g_upsample_names[i]) == 0)
-                    found = i;
-            if (found < 0)
-                return rt_cli_usage("pixel", "--upsample: '%s' is not nearest, bilinear or "
-                                             "joint-bilateral", optarg);
-            p->upsample = (uint32_t)found;
-            break;
-        }
+        case OPT_UPSAMPLE: bad = rt_cli_parse_upsample("pixel", optarg, &p->upsample); break;
         default: return rt_cli_bad_option(o, c, argv);
         }
         if (bad)
@@ -705,7 +678,7 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     if (s == 1u) {
         em_str("mode", "none (scale 1: the indirect value itself)");
     } else {
-        em_str("mode", g_upsample_names[f->upsample]);
+        em_str("mode", rt_cli_upsample_names[f->upsample]);
         em_open("lowres", 1, 0);
         for (uint32_t ly = ly0; ly <= ly1; ++ly)
             for (uint32_t lx = lx0; lx <= lx1; ++lx) {
@@ -748,7 +721,7 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    "\"sample\": %ld, \"camera\": %lu, \"env\": [%.9g, %.9g, %.9g], "
                    "\"builder\": \"%s\", \"flatten\": %d}",
                    p->x, p->y, f->width, f->height, f->spp, f->bounces, f->scale,
-                   g_upsample_names[f->upsample], f->seed, p->sample, p->camera, f->env[0],
+                   rt_cli_upsample_names[f->upsample], f->seed, p->sample, p->camera, f->env[0],
                    f->env[1], f->env[2], o->accel.build.builder == RT_BUILDER_NAIVE ? "naive" : "binned",
                    (int)o->accel.flatten);
 }
@@ -848,7 +821,7 @@ int rt_cmd_pixel(int argc, char **argv)
             em_sep("configuration");
             rt_json_printf(&g_em.j, "%ux%u, %u spp, %u bounces, scale %u, %s, seed %u", frame.width,
                            frame.height, frame.spp, frame.bounces, frame.scale,
-                           g_upsample_names[frame.upsample], frame.seed);
+                           rt_cli_upsample_names[frame.upsample], frame.seed);
         }
         RtRenderData view = rt_render_data_view(rdata);
         RtKernelData kd = rt_accel_kernel_data(accel);

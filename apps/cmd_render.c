@@ -37,7 +37,6 @@ enum {
     OPT_FRAMES
 };
 
-static const char *const g_upsample_names[] = {"nearest", "bilinear", "joint-bilateral"};
 
 void rt_help_render(FILE *out)
 {
@@ -86,27 +85,6 @@ typedef struct render_opts {
     int gl_platform;      /* rt_gl_platform; 0: auto */
     unsigned long frames; /* 0: 1 */
 } render_opts;
-
-static int parse_env(const char *s, float env[3])
-{
-    char *end;
-    const char *p = s;
-    for (int k = 0; k < 3; ++k) {
-        double v = strtod(p, &end);
-        if (end == p || !isfinite(v) || v < 0.0 || v > 1e6)
-            return rt_cli_usage("render", "--env: '%s' is not R,G,B (three numbers >= 0)", s);
-        env[k] = (float)v;
-        p = end;
-        if (k < 2) {
-            if (*p != ',')
-                return rt_cli_usage("render", "--env: '%s' is not R,G,B (three numbers >= 0)", s);
-            ++p;
-        }
-    }
-    if (*p)
-        return rt_cli_usage("render", "--env: '%s' is not R,G,B (three numbers >= 0)", s);
-    return 0;
-}
 
 static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, const char **scene)
 {
@@ -173,21 +151,11 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         case OPT_CAMERA: bad = rt_cli_parse_uint("render", "--camera", optarg, 0, 1u << 20, &r->camera); break;
         case OPT_TILE: bad = rt_cli_parse_uint("render", "--tile", optarg, 1, 4096, &r->tile); break;
         case OPT_ENV:
-            bad = parse_env(optarg, r->env);
+            bad = rt_cli_parse_env("render", optarg, r->env);
             r->env_set = 1;
             break;
         case OPT_STATS: r->stats = optarg; break;
-        case OPT_UPSAMPLE: {
-            int found = -1;
-            for (int i = 0; i < 3; ++i)
-                if (strcmp(optarg, g_upsample_names[i]) == 0)
-                    found = i;
-            if (found < 0)
-                return rt_cli_usage("render", "--upsample: '%s' is not nearest, bilinear or "
-                                              "joint-bilateral", optarg);
-            r->upsample = (uint32_t)found;
-            break;
-        }
+        case OPT_UPSAMPLE: bad = rt_cli_parse_upsample("render", optarg, &r->upsample); break;
         default: return rt_cli_bad_option(o, c, argv);
         }
         if (bad)
@@ -230,7 +198,7 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    "\"bounces\": %u, \"indirect_scale\": %u, \"upsample\": \"%s\", \"seed\": %u, "
                    "\"camera\": %lu, \"env\": [%.9g, %.9g, %.9g], \"threads\": %d, \"tile\": %u, "
                    "\"builder\": \"%s\", \"flatten\": %d}",
-                   f->width, f->height, f->spp, f->bounces, f->scale, g_upsample_names[r->upsample],
+                   f->width, f->height, f->spp, f->bounces, f->scale, rt_cli_upsample_names[r->upsample],
                    f->seed, r->camera, f->env[0], f->env[1], f->env[2], o->threads, tile,
                    o->accel.build.builder == RT_BUILDER_NAIVE ? "naive" : "binned",
                    (int)o->accel.flatten);

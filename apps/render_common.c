@@ -7,6 +7,8 @@
 #ifdef RT_HAVE_OIIO
 #include "io/rt_image_read.h"
 #endif
+#include "rt_cli.h"
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -78,4 +80,32 @@ rt_status rt_cli_read_rgb8(const char *path, uint8_t **rgb, int *width, int *hei
 #else
     return rt_fail(RT_ERR_INPUT, "%s: this build reads only EXR (built without OpenImageIO)", path);
 #endif
+}
+
+const char *const rt_cli_upsample_names[3] = {"nearest", "bilinear", "joint-bilateral"};
+
+int rt_cli_parse_env(const char *cmd, const char *s, float env[3])
+{
+    const char *p = s;
+    for (int k = 0; k < 3; ++k) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || !isfinite(v) || v < 0.0 || v > 1e6 || (k < 2 && *end != ','))
+            return rt_cli_usage(cmd, "--env: '%s' is not R,G,B (three numbers >= 0)", s);
+        env[k] = (float)v;
+        p = end + (k < 2);
+    }
+    if (*p)
+        return rt_cli_usage(cmd, "--env: '%s' is not R,G,B (three numbers >= 0)", s);
+    return 0;
+}
+
+int rt_cli_parse_upsample(const char *cmd, const char *s, uint32_t *mode)
+{
+    for (uint32_t i = 0; i < 3; ++i)
+        if (strcmp(s, rt_cli_upsample_names[i]) == 0) {
+            *mode = i;
+            return 0;
+        }
+    return rt_cli_usage(cmd, "--upsample: '%s' is not nearest, bilinear or joint-bilateral", s);
 }

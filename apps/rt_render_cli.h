@@ -17,6 +17,12 @@ void rt_help_diff(FILE *out);
 /* n linear RGB(A) pixels (stride 'stride' floats, the first three used) to n * 3 sRGB bytes. */
 void rt_cli_tonemap_rgb8(const float *linear, size_t n, size_t stride, uint8_t *rgb);
 
+/* Options that render and pixel share (so pixel re-runs exactly what render ran). Each returns
+ * 0, or reports a usage error for command cmd and returns its exit code. */
+extern const char *const rt_cli_upsample_names[3]; /* by RT_UPSAMPLE_* */
+int rt_cli_parse_env(const char *cmd, const char *s, float env[3]);
+int rt_cli_parse_upsample(const char *cmd, const char *s, uint32_t *mode);
+
 /* 1 if the path ends in .exr (any case). */
 int rt_cli_is_exr(const char *path);
 
