@@ -1,0 +1,13 @@
+# Hard cases (issue 5): every tests/test_hard_*.c is already a ctest (tests/CMakeLists.txt); this
+# gives them the Embree oracle (apps/embree_oracle.c, not part of any library) so Embree robust's
+# answers are reported beside ours.
+file(GLOB RT_HARD_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_hard_*.c)
+foreach(src ${RT_HARD_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  if(TARGET ${name})
+    if(RT_WITH_EMBREE)
+      target_sources(${name} PRIVATE ${CMAKE_SOURCE_DIR}/apps/embree_oracle.c)
+    endif()
+    set_tests_properties(${name} PROPERTIES TIMEOUT 120 LABELS hard)
+  endif()
+endforeach()
