@@ -248,6 +248,17 @@ static inline int hard_have(hard_backend b)
 #endif
 }
 
+/* Embree asserts (aborts) on rays outside its valid range: components beyond FLT_LARGE
+ * (1.844e18), see embree's RayK::valid(). Such rays are not given to it. */
+static inline int hard_accepts(hard_backend b, RtRay r)
+{
+    if (b != HARD_EMBREE)
+        return 1;
+    const float big = 1.844e18f;
+    return fabsf(r.org.x) < big && fabsf(r.org.y) < big && fabsf(r.org.z) < big && fabsf(r.dir.x) < big &&
+           fabsf(r.dir.y) < big && fabsf(r.dir.z) < big;
+}
+
 /* Closest hit of one ray on backend b. */
 static inline RtHit hard_trace(const hard_ctx *c, hard_backend b, RtRay ray)
 {
@@ -344,6 +355,89 @@ static inline int hard_graze(const rt_scene *s, RtRay ray, RtHit h, const hard_r
     if (hard_near_edge(h, r, 1e-5 / cm))
         return 1;
     return h.prim != RT_INVALID_ID && r->t < INFINITY && fabs((double)h.t - r->t) <= tol / cm;
+}
+
+/* Distance (world units, double) from point P to the world-space form of triangle (inst, prim),
+ * and from P to that triangle's nearest edge line. */
+static inline void hard_tri_world(const rt_scene *s, uint32_t inst, uint32_t prim, double w[3][3])
+{
+    const rt_instance *in = &s->instances[inst];
+    for (int k = 0; k < 3; ++k) {
+        double v[3];
+        hard_vertex(&s->meshes[in->mesh], prim, k, v);
+        hard_apply(in->object_to_world, v, w[k], 1);
+    }
+}
+
+static inline double hard_seg_dist(const double p[3], const double a[3], const double b[3])
+{
+    double ab[3], ap[3], l2 = 0, dot = 0;
+    for (int k = 0; k < 3; ++k) {
+        ab[k] = b[k] - a[k];
+        ap[k] = p[k] - a[k];
+        l2 += ab[k] * ab[k];
+        dot += ab[k] * ap[k];
+    }
+    double t = l2 > 0 ? dot / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+        double e = ap[k] - t * ab[k];
+        d2 += e * e;
+    }
+    return sqrt(d2);
+}
+
+/* Distance from p to the nearest edge of the triangle, and to its plane (inf if degenerate). */
+static inline void hard_tri_dists(const double w[3][3], const double p[3], double *edge, double *plane)
+{
+    double e0 = hard_seg_dist(p, w[0], w[1]), e1 = hard_seg_dist(p, w[1], w[2]), e2 = hard_seg_dist(p, w[2], w[0]);
+    *edge = e0 < e1 ? (e0 < e2 ? e0 : e2) : (e1 < e2 ? e1 : e2);
+    double a[3], b[3];
+    for (int k = 0; k < 3; ++k) {
+        a[k] = w[1][k] - w[0][k];
+        b[k] = w[2][k] - w[0][k];
+    }
+    double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    *plane = nl > 0 ? fabs(n[0] * (p[0] - w[0][0]) + n[1] * (p[1] - w[0][1]) + n[2] * (p[2] - w[0][2])) / nl : INFINITY;
+}
+
+/* The float32 resolution band at a point: 2^-19 (32 units of float rounding) of the magnitudes
+ * involved (the point, the instance translation, the placed vertices). */
+static inline double hard_band(const rt_scene *s, uint32_t inst, const double p[3])
+{
+    const double *m = s->instances[inst].object_to_world;
+    double mag = fabs(p[0]) + fabs(p[1]) + fabs(p[2]) + fabs(m[3]) + fabs(m[7]) + fabs(m[11]);
+    return 0x1.0p-19 * mag;
+}
+
+/* A disagreement is defensible in float32 when what ours reports lies on the true (double)
+ * triangle up to the band, or what the reference reports lies within the band of its triangle's
+ * edge (the ray passes that close to the boundary: rounding the ray or the scene decides). */
+static inline int hard_defensible(const rt_scene *s, RtRay ray, RtHit h, const hard_ref *r)
+{
+    double o[3] = {ray.org.x, ray.org.y, ray.org.z}, d[3] = {ray.dir.x, ray.dir.y, ray.dir.z};
+    int ours_ok = 1, ref_ok = 1;
+    if (h.prim != RT_INVALID_ID && (r->t == INFINITY || (double)h.t < r->t)) {
+        /* ours claims something in front of the reference's answer: it must be really there */
+        double p[3], w[3][3], edge, plane;
+        for (int k = 0; k < 3; ++k)
+            p[k] = o[k] + (double)h.t * d[k];
+        hard_tri_world(s, h.inst, h.prim, w);
+        hard_tri_dists(w, p, &edge, &plane);
+        ours_ok = plane <= hard_band(s, h.inst, p);
+    }
+    if (r->t < INFINITY && (h.prim == RT_INVALID_ID || (double)h.t > r->t)) {
+        /* ours passed the reference's hit: only allowed at the triangle's boundary */
+        double p[3], w[3][3], edge, plane;
+        for (int k = 0; k < 3; ++k)
+            p[k] = o[k] + r->t * d[k];
+        hard_tri_world(s, r->inst, r->prim, w);
+        hard_tri_dists(w, p, &edge, &plane);
+        ref_ok = edge <= hard_band(s, r->inst, p);
+    }
+    return ours_ok && ref_ok;
 }
 
 #endif
