@@ -1,0 +1,79 @@
+#!/bin/sh
+# sanitize.sh SOURCE_DIR BUILD_ROOT - the sanitizer stage of CI (issue 5), driven by one ctest
+# (tests/sanitizers.cmake) or run by hand.
+#
+# 1. ASan + UBSan: configures the `asan` preset's flags into BUILD_ROOT/asan, builds only the unit
+#    tests and the CLI, and runs the unit tests (test_bvh, test_accel, test_kernels*,
+#    test_scene_load, test_hard_*) and the bad-input CLI tests under it with detect_leaks=1 and
+#    halt_on_error=1 (UBSan: halt_on_error, print_stacktrace).
+# 2. TSan: the CLI alone in BUILD_ROOT/tsan (no Embree, OIIO, GL: their prebuilt libraries are not
+#    instrumented and TBB's thread pool gives false positives), and `ropetrace rays` with 2
+#    threads over 200k rays, then `render` with 2 threads once backend_cpu/ exists.
+# Suppressions (tools/sanitize.supp, LSan): none of our code. Each one there is named and why.
+# Options: SANITIZE_SKIP_TSAN=1, SANITIZE_JOBS (default 2). Both stages run; either failing fails.
+set -eu
+src=$(cd "$1" && pwd)
+root=$2
+jobs=${SANITIZE_JOBS:-2}
+mkdir -p "$root"
+t0=$(date +%s)
+step() { echo "== [$(($(date +%s) - t0)) s] $*"; }
+
+# ------------------------------------------------------------------------------ ASan + UBSan
+san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+step "configure asan"
+cmake -S "$src" -B "$root/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_WERROR=ON \
+  -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  >"$root/asan.configure.log"
+units=""
+for f in "$src"/tests/test_bvh.c "$src"/tests/test_accel.c "$src"/tests/test_kernels*.c \
+         "$src"/tests/test_scene_load.c "$src"/tests/test_hard_*.c; do
+  [ -f "$f" ] && units="$units $(basename "$f" .c)"
+done
+step "build asan:$units ropetrace"
+# shellcheck disable=SC2086
+cmake --build "$root/asan" -j"$jobs" --target $units ropetrace >"$root/asan.build.log" 2>&1 ||
+  { tail -30 "$root/asan.build.log"; exit 1; }
+export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:exitcode=23"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$src/tools/sanitize.supp:print_suppressions=1"
+# the ctest regex: the unit tests named above and the CLI bad-input tests
+regex="^($(echo $units | tr ' ' '|'))\$|^bad_input_"
+step "run asan tests: $regex"
+asan_ok=1
+(cd "$root/asan" && ctest -R "$regex" --output-on-failure --timeout 300) || { echo "ASan/UBSan: FAILED"; asan_ok=0; }
+
+# ------------------------------------------------------------------------------------ TSan
+if [ "${SANITIZE_SKIP_TSAN:-0}" != 1 ]; then
+  tsan="-fsanitize=thread -fno-omit-frame-pointer"
+  step "configure tsan"
+  cmake -S "$src" -B "$root/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=OFF \
+    -DRT_WITH_EMBREE=OFF -DRT_WITH_OIIO=OFF -DRT_WITH_EXR=OFF \
+    -DCMAKE_C_FLAGS="$tsan" -DCMAKE_CXX_FLAGS="$tsan" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+    >"$root/tsan.configure.log"
+  step "build tsan: ropetrace"
+  cmake --build "$root/tsan" -j"$jobs" --target ropetrace >"$root/tsan.build.log" 2>&1 ||
+    { tail -30 "$root/tsan.build.log"; exit 1; }
+  export TSAN_OPTIONS="halt_on_error=1:exitcode=66"
+  exe="$root/tsan/ropetrace"
+  /usr/bin/python3 - "$root/tsan/rays.bin" <<'PY'
+import random, struct, sys
+random.seed(5)
+with open(sys.argv[1], "wb") as f:
+    for _ in range(200000):
+        o = [random.uniform(-0.9, 0.9), random.uniform(0.1, 1.9), random.uniform(-0.9, 2.9)]
+        d = [random.uniform(-1, 1) for _ in range(3)]
+        f.write(struct.pack("<8f", *o, *d, 0.0, float("inf")))
+PY
+  step "tsan: rays --threads 2 (closest and any hit)"
+  "$exe" rays builtin:cornell --rays "$root/tsan/rays.bin" --hits "$root/tsan/hits.bin" --threads 2 --stats
+  "$exe" rays builtin:cornell --rays "$root/tsan/rays.bin" --hits "$root/tsan/hits.bin" --threads 2 --any-hit
+  if "$exe" help render >/dev/null 2>&1; then
+    step "tsan: render --threads 2"
+    "$exe" render builtin:cornell --threads 2 --size 64x48 --spp 2 -o "$root/tsan/render.exr"
+  else
+    echo "tsan: no render subcommand in this build (backend_cpu not merged yet): skipped"
+  fi
+fi
+[ "$asan_ok" = 1 ] || { step "sanitizers: ASan/UBSan stage failed (TSan passed)"; exit 1; }
+step "sanitizers: all passed"
