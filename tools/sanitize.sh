@@ -6,8 +6,8 @@
 #    tests and the CLI, and runs the unit tests (test_bvh, test_accel, test_kernels*,
 #    test_scene_load, test_hard_*) and the bad-input CLI tests under it with detect_leaks=1 and
 #    halt_on_error=1 (UBSan: halt_on_error, print_stacktrace).
-# 2. TSan: the CLI alone in BUILD_ROOT/tsan (no Embree, OIIO, GL: their prebuilt libraries are not
-#    instrumented and TBB's thread pool gives false positives), and `ropetrace rays` with 2
+# 2. TSan: the CLI alone in BUILD_ROOT/tsan (no Embree or OIIO - prebuilt, not instrumented - and
+#    TBB thread pools give false positives; EXR output is kept for render), `ropetrace rays` with 2
 #    threads over 200k rays, then `render` with 2 threads once backend_cpu/ exists.
 # Suppressions (tools/sanitize.supp, LSan): none of our code. Each one there is named and why.
 # Options: SANITIZE_SKIP_TSAN=1, SANITIZE_JOBS (default 2). Both stages run; either failing fails.
@@ -48,7 +48,7 @@ if [ "${SANITIZE_SKIP_TSAN:-0}" != 1 ]; then
   tsan="-fsanitize=thread -fno-omit-frame-pointer"
   step "configure tsan"
   cmake -S "$src" -B "$root/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=OFF \
-    -DRT_WITH_EMBREE=OFF -DRT_WITH_OIIO=OFF -DRT_WITH_EXR=OFF \
+    -DRT_WITH_EMBREE=OFF -DRT_WITH_OIIO=OFF -DRT_WITH_EXR=ON \
     -DCMAKE_C_FLAGS="$tsan" -DCMAKE_CXX_FLAGS="$tsan" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
     >"$root/tsan.configure.log"
   step "build tsan: ropetrace"
