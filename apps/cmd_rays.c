@@ -31,7 +31,9 @@ void rt_help_rays(FILE *out)
             "options:\n"
             "  --rays IN         ray records\n"
             "  --hits OUT        hit records (written to a temporary file, then renamed)\n"
-            "  --backend B       cpu (the roped traversal, default) | embree (the oracle%s)\n"
+            "  --backend B       cpu (the roped traversal, default) | embree (the oracle%s;\n"
+            "                    it refuses, exit 2, a record with an origin or direction component\n"
+            "                    of magnitude >= 1.844e18, beyond Embree's valid ray range)\n"
             "  --robust          embree: RTC_SCENE_FLAG_ROBUST\n"
             "  --any-hit         occlusion queries instead of closest hit\n"
             "  --stats           print rays/s and (cpu) nodes visited per ray\n" RT_CLI_ACCEL_HELP
@@ -114,6 +116,29 @@ static rt_status load_rays(const char *path, RtRay **out, size_t *count)
     *count = n;
     return RT_OK;
 }
+
+#ifdef RT_HAVE_EMBREE
+/* Embree 3 asserts (aborts) on a ray outside RayK::valid(): every origin and direction component
+ * within FLT_LARGE = 1.844e18 (its common/math/constants.h). Such rays are refused for the embree
+ * backend rather than rescaled: scaling d by 2^-k and t by 2^k would be exact for the direction,
+ * but not for a huge origin, and the oracle should answer the query as given or not at all. The
+ * cpu backend takes them (its documented range is smaller still: a miss is allowed, a wrong hit
+ * is not). */
+static rt_status check_embree_range(const char *path, const RtRay *rays, size_t n)
+{
+    const float big = 1.844e18f;
+    for (size_t i = 0; i < n; ++i) {
+        const float c[6] = {rays[i].org.x, rays[i].org.y, rays[i].org.z, rays[i].dir.x, rays[i].dir.y, rays[i].dir.z};
+        for (int k = 0; k < 6; ++k)
+            if (fabsf(c[k]) >= big)
+                return rt_fail(RT_ERR_INPUT,
+                               "%s: record %zu: %s component %g is beyond Embree's ray range (|x| < 1.844e18); "
+                               "use --backend cpu",
+                               path, i, k < 3 ? "origin" : "direction", c[k]);
+    }
+    return RT_OK;
+}
+#endif
 
 typedef struct rays_job {
     const RtRay *rays;
@@ -241,8 +266,14 @@ int rt_cmd_rays(int argc, char **argv)
     RtRay *rays = NULL;
     size_t n = 0;
     rt_status st = load_rays(in, &rays, &n);
-    if (st)
+#ifdef RT_HAVE_EMBREE
+    if (!st && embree)
+        st = check_embree_range(in, rays, n);
+#endif
+    if (st) {
+        free(rays);
         return rt_cli_fail(st);
+    }
     rt_scene *scene = NULL;
     st = rt_cli_load_scene(path, o.quiet, &scene);
     if (st) {

@@ -566,5 +566,6 @@ RtKernelData rt_accel_kernel_data(const rt_accel *a)
     kd.tris = a->tris;
     kd.instances = a->instances;
     kd.header = a->header;
+    kd.render = NULL; /* ray queries only; a renderer points it at its RtRenderData */
     return kd;
 }

@@ -160,6 +160,8 @@ class Loader {
   public:
     Loader(const char *path, const tinygltf::Model &model, rt_scene *scene) : path_(path), m_(model), s_(scene) {}
     void run();
+    // a warning for this file's one warning line (joined with "; ", printed at the end of run)
+    void warn(const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
   private:
     const char *path_;
@@ -180,6 +182,7 @@ class Loader {
     bool warned_skin_ = false, warned_image_ = false;
     bool has_normal_occ_ = false, has_alpha_ = false;
     std::map<std::string, size_t> skipped_modes_;
+    std::string warnings_; // every warning of this file, one line (the rt_error.h contract)
     size_t nonfinite_vertices_ = 0, singular_instances_ = 0, empty_instances_ = 0;
 
     [[noreturn]] void fail(const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -206,6 +209,20 @@ class Loader {
     void convert_animations();
     void report_warnings();
 };
+
+void Loader::warn(const char *fmt, ...)
+{
+    va_list ap, ap2;
+    va_start(ap, fmt);
+    va_copy(ap2, ap);
+    int n = std::vsnprintf(nullptr, 0, fmt, ap);
+    va_end(ap);
+    std::string buf(n > 0 ? (size_t)n + 1 : 1, '\0');
+    std::vsnprintf(&buf[0], buf.size(), fmt, ap2);
+    va_end(ap2);
+    buf.resize(n > 0 ? (size_t)n : 0);
+    warnings_ += (warnings_.empty() ? "" : "; ") + one_line(buf);
+}
 
 void Loader::fail(const char *fmt, ...)
 {
@@ -272,6 +289,10 @@ static double read_component(const unsigned char *p, int ctype, bool normalized)
     }
 }
 
+// An accessor without a bufferView (all zeros, sparse values aside) of more components than this
+// is refused: 2^26 (2^24 VEC4s, far beyond any sparse use seen) keeps its doubles within 512 MiB.
+static const size_t k_max_unbacked = (size_t)1 << 26;
+
 // Any accessor as doubles (count * components), normalisation and sparse substitution applied.
 // Doubles hold every glTF component type exactly, so one reader serves indices and floats.
 void Loader::read_accessor(int ai, const char *what, int want_type, std::vector<double> &out)
@@ -286,14 +307,22 @@ void Loader::read_accessor(int ai, const char *what, int want_type, std::vector<
     if (a.count > (size_t)1 << 31)
         fail("%s: accessor %d count %zu too large", what, ai, a.count);
     size_t elem = (size_t)nc * (size_t)cs;
-    out.assign(a.count * (size_t)nc, 0.0); // no bufferView: zeros, as glTF says
+    // Every size check comes before the allocation: a count the data cannot back is bad input,
+    // not an out-of-memory (count * stride against the view, the view against its buffer).
+    size_t stride = elem;
     if (a.bufferView >= 0) {
-        size_t stride = elem;
         if ((size_t)a.bufferView < m_.bufferViews.size() && m_.bufferViews[a.bufferView].byteStride)
             stride = m_.bufferViews[a.bufferView].byteStride;
         if (!view_range_ok(m_, a.bufferView, a.byteOffset, stride, a.count, elem))
-            fail("%s: accessor %d (bufferView %d, offset %zu, count %zu) lies outside its buffer", what, ai,
-                 a.bufferView, a.byteOffset, a.count);
+            fail("%s: accessor %d (bufferView %d, offset %zu, count %zu, %zu bytes each) lies outside its buffer "
+                 "view or buffer", what, ai, a.bufferView, a.byteOffset, a.count, stride);
+    } else if (a.count * (size_t)nc > k_max_unbacked) {
+        // no bufferView means zeros (plus sparse values); the data cannot bound the count, so a cap does
+        fail("%s: accessor %d has no bufferView and count %zu (more than %zu zero components)", what, ai,
+             a.count, k_max_unbacked);
+    }
+    out.assign(a.count * (size_t)nc, 0.0); // no bufferView: zeros, as glTF says
+    if (a.bufferView >= 0) {
         const tinygltf::BufferView &v = m_.bufferViews[a.bufferView];
         const unsigned char *base = m_.buffers[v.buffer].data.data() + v.byteOffset + a.byteOffset;
         for (size_t i = 0; i < a.count; ++i)
@@ -354,7 +383,7 @@ void Loader::check_file()
             ignored += (ignored.empty() ? "" : ", ") + e;
     }
     if (!ignored.empty())
-        rt_warn("%s: optional extensions ignored: %s", path_, ignored.c_str());
+        warn("optional extensions ignored: %s", ignored.c_str());
 }
 
 // Parent links; a node with two parents or a cycle is not a tree and is refused.
@@ -465,13 +494,12 @@ int32_t Loader::texture(int index, int texcoord, const tinygltf::ExtensionMap &e
     if ((size_t)index >= m_.textures.size())
         fail("material %d: %s texture %d out of range (%zu textures)", mat, what, index, m_.textures.size());
     if (ext.count("KHR_texture_transform") && !warned_ttransform_) {
-        rt_warn("%s: KHR_texture_transform ignored", path_);
+        warn("KHR_texture_transform ignored");
         warned_ttransform_ = true;
     }
     if (texcoord != 0) {
         if (!warned_texcoord_)
-            rt_warn("%s: material %d: %s texture uses TEXCOORD_%d; only TEXCOORD_0 is supported, texture ignored",
-                    path_, mat, what, texcoord);
+            warn("material %d: %s texture uses TEXCOORD_%d; only TEXCOORD_0 is supported, texture ignored", mat, what, texcoord);
         warned_texcoord_ = true;
         return RT_NO_TEXTURE;
     }
@@ -481,7 +509,7 @@ int32_t Loader::texture(int index, int texcoord, const tinygltf::ExtensionMap &e
         m_.images[src].height <= 0 || (m_.images[src].bits != 8 && m_.images[src].bits != 16) ||
         m_.images[src].component < 1 || m_.images[src].component > 4) {
         if (!warned_image_)
-            rt_warn("%s: texture %d has no decoded image (missing, undecodable or unsupported); ignored", path_, index);
+            warn("texture %d has no decoded image (missing, undecodable or unsupported); ignored", index);
         warned_image_ = true;
         return RT_NO_TEXTURE;
     }
@@ -628,7 +656,7 @@ void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<in
     if (pa < 0)
         fail("mesh %d primitive %d has no POSITION attribute", gm, p);
     if (!pr.targets.empty() && !warned_morph_) {
-        rt_warn("%s: morph targets ignored (the base shape is used)", path_);
+        warn("morph targets ignored (the base shape is used)");
         warned_morph_ = true;
     }
     char what[96];
@@ -887,15 +915,14 @@ void Loader::take_camera(int node)
     camera_done_ = true;
     const tinygltf::Camera &c = m_.cameras[m_.nodes[node].camera];
     if (c.type != "perspective") {
-        rt_warn("%s: first camera (node %d) is %s; only perspective cameras are supported, default camera used",
-                path_, node, c.type.c_str());
+        warn("first camera (node %d) is %s; only perspective cameras are supported, default camera used", node, c.type.c_str());
         return;
     }
     const mat4 &w = world(node);
     double f[3] = {-w[8], -w[9], -w[10]}, u[3] = {w[4], w[5], w[6]};
     double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
     if (!(fl > 0) || !std::isfinite(fl) || !(c.perspective.yfov > 0 && c.perspective.yfov < 3.14159)) {
-        rt_warn("%s: camera node %d has a degenerate transform or yfov; default camera used", path_, node);
+        warn("camera node %d has a degenerate transform or yfov; default camera used", node);
         return;
     }
     for (int k = 0; k < 3; ++k)
@@ -905,7 +932,7 @@ void Loader::take_camera(int node)
         u[k] -= d * f[k];
     double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     if (!(ul > 0)) {
-        rt_warn("%s: camera node %d has a degenerate up vector; default camera used", path_, node);
+        warn("camera node %d has a degenerate up vector; default camera used", node);
         return;
     }
     rt_camera &cam = s_->camera;
@@ -937,7 +964,7 @@ void Loader::visit(int root)
                 for (const tinygltf::Primitive &pr : m_.meshes[nd.mesh].primitives)
                     skinned |= pr.attributes.count("JOINTS_0") && pr.attributes.count("WEIGHTS_0");
                 if (!skinned && !warned_skin_) {
-                    rt_warn("%s: node %d has a skin but its mesh has no JOINTS_0/WEIGHTS_0; placed rigidly", path_, n);
+                    warn("node %d has a skin but its mesh has no JOINTS_0/WEIGHTS_0; placed rigidly", n);
                     warned_skin_ = true;
                 }
             }
@@ -1035,16 +1062,16 @@ void Loader::convert_animations()
 void Loader::report_warnings()
 {
     for (const auto &kv : skipped_modes_)
-        rt_warn("%s: %zu %s primitive(s) skipped (only triangles are traced)", path_, kv.second, kv.first.c_str());
+        warn("%zu %s primitive(s) skipped (only triangles are traced)", kv.second, kv.first.c_str());
     if (has_normal_occ_)
-        rt_warn("%s: normal and occlusion textures ignored", path_);
+        warn("normal and occlusion textures ignored");
     if (has_alpha_)
-        rt_warn("%s: alpha MASK/BLEND treated as opaque", path_);
+        warn("alpha MASK/BLEND treated as opaque");
     if (nonfinite_vertices_)
-        rt_warn("%s: %zu vertices with non-finite positions (their triangles are left out of the BVH)", path_,
+        warn("%zu vertices with non-finite positions (their triangles are left out of the BVH)",
                 nonfinite_vertices_);
     if (singular_instances_)
-        rt_warn("%s: %zu instance(s) with a singular transform skipped", path_, singular_instances_);
+        warn("%zu instance(s) with a singular transform skipped", singular_instances_);
 }
 
 void Loader::run()
@@ -1064,7 +1091,7 @@ void Loader::run()
             if (r < 0 || (size_t)r >= m_.nodes.size())
                 fail("scene node %d out of range (%zu nodes)", r, m_.nodes.size());
     } else {
-        rt_warn("%s: no scenes; using all root nodes", path_);
+        warn("no scenes; using all root nodes");
         for (size_t i = 0; i < m_.nodes.size(); ++i)
             if (parent_[i] < 0)
                 roots.push_back((int)i);
@@ -1073,6 +1100,8 @@ void Loader::run()
         visit(r);
     convert_animations();
     report_warnings();
+    if (!warnings_.empty())
+        rt_warn("%s: %s", path_, warnings_.c_str());
     if (!s_->camera.from_file)
         rt_scene_default_camera(s_);
 }
@@ -1134,9 +1163,10 @@ extern "C" rt_status rt_gltf_load(const char *path, rt_scene *scene)
                       : loader.LoadASCIIFromFile(&model, &err, &warn, path);
         if (!ok)
             return rt_fail(RT_ERR_INPUT, "%s: %s", path, err.empty() ? "tinygltf failed to load the file" : one_line(err).c_str());
+        Loader ld(path, model, scene);
         if (!warn.empty())
-            rt_warn("%s: %s", path, one_line(warn).c_str());
-        Loader(path, model, scene).run();
+            ld.warn("%s", warn.c_str());
+        ld.run();
         return RT_OK;
     } catch (const load_failed &) {
         return rt_last_status();

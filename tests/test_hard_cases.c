@@ -332,14 +332,18 @@ static void test_degenerate(void)
         RtRay ray = hard_ray(o, d, 0.0f, INFINITY);
         judge(&c, ray, 3.0, t, 0, "degenerate/needle/sliver");
         hard_ref ref = hard_reference(s, ray, RT_INVALID_ID, RT_INVALID_ID);
-        double interior = 0.0; /* the reference hit's distance to its triangle's edges, in bands */
+        /* the reference hit's distance to its triangle's edges, in bands projected onto the
+         * plane: a ray error of one band (the float ray itself, its float move into object space)
+         * moves the hit by band / cos along the plane, so a grazing ray (cos 3e-4 on a lifted
+         * sliver) is not "well inside" at 10 bands - the same scaling as hard_graze */
+        double interior = 0.0;
         if (ref.t < INFINITY) {
             double wp[3], tw[3][3], edge, plane;
             for (int k = 0; k < 3; ++k)
                 wp[k] = (double)(&ray.org.x)[k] + ref.t * (double)(&ray.dir.x)[k];
             hard_tri_world(s, ref.inst, ref.prim, tw);
             hard_tri_dists(tw, wp, &edge, &plane);
-            interior = edge / hard_band(s, ref.inst, wp);
+            interior = edge * ref.cosine / hard_band(s, ref.inst, wp);
         }
         for (int b = 0; b < HARD_BACKENDS; ++b)
             if (hard_have((hard_backend)b)) {

@@ -67,18 +67,38 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
  * |rho| <= 0.503 * 2^-23 = 1.006 u, so t = t_exact (1 + d1)(1 + rho)(1 + d2), |d1|, |d2| <= u:
  * the relative error is at most 3.006 u + O(u^2). Widening the interval by a factor (1 +- P),
  * itself rounded (another u), keeps every exact intersection inside when P >= 4.006 u + O(u^2),
- * i.e. P > 2^-22. RT_SLAB_PAD uses 2^-20 = 16 u: the extra factor 4 covers the triangle test's
- * own error in t, so that a box is not culled against a closest hit whose computed t is a few
- * ulps off (box culling then agrees with brute force for all but grazing near-ties). The widening
- * is applied by sign (tnear moves down, tfar up) so negative tmin works, and by multiplication so
- * +-inf stays +-inf and no inf - inf = NaN can arise.
+ * i.e. P > 2^-22. RT_SLAB_PAD uses 2^-20 = 16 u. The widening is applied by sign (tnear moves
+ * down, tfar up) so negative tmin works, and by multiplication so +-inf stays +-inf.
+ *
+ * That covers the box, not the triangle test's own error in t, which is absolute, not relative
+ * to t: rt_intersect_tri computes t = sum(e_i s_i) / sum(e_i) with the edge functions e_i all of
+ * one sign and s_i = fl(rt_rcp(d_kz) fl(v_i[kz] - o[kz])) = t_i (1 + 3.006 u), t_i the exact
+ * parameter at which the ray reaches vertex i's kz plane. A weighted mean with weights of one
+ * sign lies in [min s_i, max s_i] whatever the weights' own error; the sum's rounding (gamma_3 of
+ * sum |e_i s_i| <= gamma_3 det max|s_i|), det's (gamma_2), rt_rcp's (1.006 u) and the product's
+ * (u) add 7.006 u max|s_i|. So the reported t is in [min t_i, max t_i] +- 10.012 u M,
+ * M = max|t_i| (+ O(u^2)): near t = 0 on a big triangle that is far more than ulps of t (a ray
+ * leaving a surface, a tmin = tmax = t query, equal-t ties decided on a neighbour's t). Every
+ * vertex of a triangle in the box lies between the box's kz faces, so M <= max(|t0|, |t1|) of
+ * the box's kz slab (computed to 3.006 u). The interval is therefore widened, after the relative
+ * factor, by RT_SLAB_ABS * that maximum, with RT_SLAB_ABS = 2^-16 = 256 u: 10.012 u for the
+ * kz-plane errors plus the rounding of the pad itself, and the rest (x25) for the other axes,
+ * where the reported t is off the exact hit by the edge-function weights' error times the
+ * triangle's extent (well conditioned triangles; slivers and grazing rays beyond that are the
+ * documented grazing cases). Cost: the box keeps at most 2^-16 of its own kz extent in t more.
+ * The pad is clamped to 2^100 so inf - pad never gives NaN (kz slab values overflow only for
+ * coordinates beyond the documented 2^60 range).
+ *
  * Zero (or denormal) direction components: rt_rcp gives +-2^64, finite, so no product is NaN;
  * but an origin exactly on a face would give 0 * 2^64 = 0 instead of an unbounded interval (and
  * a flat box the interval [0, 0]), so such an axis is decided exactly instead: the whole line if
  * lo <= o <= hi (faces included), else nothing. NaN-free for finite bounds and origin; a product
- * may overflow to +-inf (|b - o| * |r| >= 2^128), which only widens or empties as it should. */
+ * may overflow to +-inf (|b - o| * |r| >= 2^128), which only widens or empties as it should. kz
+ * (the largest |d| axis) is never such an axis for a usable ray. */
 #define RT_SLAB_PAD_DOWN_BITS 0x3F7FFFF0u /* 1 - 2^-20 */
 #define RT_SLAB_PAD_UP_BITS 0x3F800008u   /* 1 + 2^-20 */
+#define RT_SLAB_ABS_BITS 0x37800000u      /* 2^-16 */
+#define RT_SLAB_ABS_MAX_BITS 0x71800000u  /* 2^100 */
 
 /* (near, far) of one axis' slab */
 RT_FN vec2 rt_slab_axis(float lo, float hi, float o, float d, float inv)
@@ -102,10 +122,15 @@ RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
     RT_PRECISE vec2 sz = rt_slab_axis(lo.z, hi.z, r.org.z, r.dir.z, r.inv.z);
     RT_PRECISE float tn = rt_maxf(rt_maxf(sx.x, sy.x), sz.x);
     RT_PRECISE float tf = rt_minf(rt_minf(sx.y, sy.y), sz.y);
+    RT_PRECISE vec2 sk = r.kz == 0u ? sx : (r.kz == 1u ? sy : sz);
+    RT_PRECISE float mk = rt_maxf(rt_absf(sk.x), rt_absf(sk.y));
+    RT_PRECISE float pad = rt_minf(mk * rt_as_float(RT_SLAB_ABS_BITS), rt_as_float(RT_SLAB_ABS_MAX_BITS));
     RT_PRECISE float pdown = rt_as_float(RT_SLAB_PAD_DOWN_BITS);
     RT_PRECISE float pup = rt_as_float(RT_SLAB_PAD_UP_BITS);
-    RT_PRECISE float tnp = tn * (tn > 0.0f ? pdown : pup);
-    RT_PRECISE float tfp = tf * (tf > 0.0f ? pup : pdown);
+    RT_PRECISE float tnr = tn * (tn > 0.0f ? pdown : pup);
+    RT_PRECISE float tfr = tf * (tf > 0.0f ? pup : pdown);
+    RT_PRECISE float tnp = tnr - pad;
+    RT_PRECISE float tfp = tfr + pad;
     RT_PRECISE float a = rt_maxf(tnp, tmin);
     RT_PRECISE float b = rt_minf(tfp, tmax);
     return a <= b;
@@ -124,7 +149,16 @@ RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
  * The t range [tmin, tmax] is closed and tested on the returned t = T * rt_rcp(det), not on the
  * paper's T against tmax * det: the scaled test and the rounded t can differ by an ulp, and the
  * closest-hit tie rule (equal t -> lowest (inst, prim)) must only depend on the t that is
- * reported, or the winner of a tie would depend on the order triangles are visited.
+ * reported, or the winner of a tie would depend on the order triangles are visited. rt_slab's
+ * absolute widening is derived from this t's error bound, so a box is never culled against a t
+ * this test reports for a triangle inside it.
+ * A hit has a finite t: T * rt_rcp(det) overflows to +-inf for a nearly edge-on triangle far away
+ * (T huge, det tiny), which tmax = +inf would otherwise accept.
+ * t near zero: T is flushed first (a GPU may flush it), then T = 0 reports t = +0 (a hit at the
+ * origin, whatever det's sign, so never -0 from 0 * negative). A non-zero T whose quotient
+ * underflows is a t of |t| < 2^-126 with the sign of T * det: a negative one is reported as -0 and
+ * counts as below every tmin >= 0 (-0 included), so a ray leaving a surface with tmin = 0 does not
+ * see a triangle just behind its origin (IEEE -0 >= 0 would accept it); a positive one is +0.
  * Both faces count (no culling). Returns true on a hit, with tuv = (t, u, v). */
 RT_FN bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax,
                             RT_INOUT(vec3) tuv)
@@ -165,10 +199,12 @@ RT_FN bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, f
     RT_PRECISE float scz = r.sz * cz;
     RT_PRECISE float tu = eu * saz;
     RT_PRECISE float tuv_ = tu + ev * sbz;
-    RT_PRECISE float tt = tuv_ + ew * scz;
+    RT_PRECISE float tt = rt_ftz(tuv_ + ew * scz);
     RT_PRECISE float rcpdet = rt_rcp(det);
-    RT_PRECISE float t = rt_ftz(tt * rcpdet);
-    if (!(t >= tmin && t <= tmax))
+    RT_PRECISE float tq = rt_ftz(tt * rcpdet);
+    RT_PRECISE float t = tt == 0.0f ? 0.0f : tq;
+    bool below_zero = rt_as_uint(t) == 0x80000000u; /* a negative t that underflowed */
+    if (!(t >= tmin && t <= tmax) || !rt_isfinite(t) || (below_zero && tmin >= 0.0f))
         return false;
     RT_PRECISE float hu = ev * rcpdet;
     RT_PRECISE float hv = ew * rcpdet;

@@ -118,22 +118,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     best = tuv.x;
             }
         }
-        /* Known issue, tested (and failing) in test_hard_cases and kept out of here so the fuzzer
-         * can find anything else: rt_slab's padding is relative only, so at t ~ 0 a box whose exit
-         * rounds to a tiny negative t is culled while rt_intersect_tri reports t = -0 or a tiny
-         * positive t (absolute error ~ |org| 2^-24 / |d|) for a triangle in it - a lost hit for a
-         * ray starting on a surface. Hits that close to the origin are skipped. */
-        float dn = rt_absf(dir.x) + rt_absf(dir.y) + rt_absf(dir.z), on = rt_absf(o.x) + rt_absf(o.y) + rt_absf(o.z);
-        if (best < INFINITY && best * dn <= 0x1.0p-18f * on)
-            continue;
-        /* otherwise a miss where brute force hits (or the reverse) is never allowed */
+        /* a miss where brute force hits (or the reverse) is never allowed: rt_slab's absolute
+         * widening covers the triangle test's t error, t ~ 0 on a surface included */
         if ((best < INFINITY) != (h.prim != RT_INVALID_ID)) {
             fprintf(stderr, "fuzz_bvh: ray %zu o %a %a %a d %a %a %a: traversal t %a (prim %u), brute force t %a\n", r, o.x,
                     o.y, o.z, dir.x, dir.y, dir.z, h.t, h.prim, best);
             abort();
         }
-        if (h.prim != RT_INVALID_ID && h.t < best)
-            abort(); /* closer than any triangle's own t: impossible */
+        if (h.prim != RT_INVALID_ID && (h.t != best || !isfinite(h.t))) {
+            fprintf(stderr, "fuzz_bvh: ray %zu: traversal t %a, brute force t %a\n", r, h.t, best);
+            abort(); /* the closest t is the smallest triangle t, and finite */
+        }
     }
     rt_accel_release(a);
     rt_scene_release(s);
