@@ -1,8 +1,9 @@
 /* intersect.h - the per-ray set-up, the conservative slab test and the watertight ray/triangle
  * test, shared by the C and the GLSL traversal.
  *
- * Denormals: GPUs may flush them to zero, C does not. Values that feed a decision (edge functions,
- * the determinant, t) are flushed explicitly (rt_ftz), so both sides see the same zeros. Bit
+ * Denormals: GPUs may flush them to zero, C does not. Values that feed a decision (the prepared
+ * ray's origin and direction, edge functions, the determinant, t) are flushed explicitly (rt_ftz),
+ * so both sides see the same zeros. Bit
  * identity still assumes no intermediate product underflows (vertex coordinates relative to the
  * ray origin not below about 2^-60 unless zero) and nothing overflows (coordinates below 2^60). */
 #ifndef RT_KERNELS_INTERSECT_H
@@ -30,10 +31,13 @@ RT_FN bool rt_is_tiny(float x) { return (rt_as_uint(x) & 0x7F800000u) == 0u; }
 RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
 {
     RtRayPre r;
-    r.org = org;
-    r.dir = dir;
-    r.inv = make_vec3(rt_rcp(dir.x), rt_rcp(dir.y), rt_rcp(dir.z));
-    vec3 ad = v3_abs(dir);
+    /* denormal components are flushed here, once, as a GPU would: both tests then see the same
+     * ray (a denormal origin inside a zero-width slab would otherwise pass the triangle test,
+     * whose products underflow, and fail the box's exact face comparison) */
+    r.org = make_vec3(rt_ftz(org.x), rt_ftz(org.y), rt_ftz(org.z));
+    r.dir = make_vec3(rt_ftz(dir.x), rt_ftz(dir.y), rt_ftz(dir.z));
+    r.inv = make_vec3(rt_rcp(r.dir.x), rt_rcp(r.dir.y), rt_rcp(r.dir.z));
+    vec3 ad = v3_abs(r.dir);
     /* ties go to the lower axis, the same in both languages */
     uint kz = 0u;
     if (ad.y > ad.x)
@@ -44,7 +48,7 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
     uint ky = kx == 2u ? 0u : kx + 1u;
     /* keep the winding: swapping kx and ky when dir[kz] < 0 makes the sheared ray point along
      * +z in a right-handed frame, so the edge functions keep their signs */
-    if (v3_get(dir, kz) < 0.0f) {
+    if (v3_get(r.dir, kz) < 0.0f) {
         uint tmp = kx;
         kx = ky;
         ky = tmp;
@@ -53,8 +57,8 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
     r.ky = ky;
     r.kz = kz;
     RT_PRECISE float rz = v3_get(r.inv, kz);
-    RT_PRECISE float sx = v3_get(dir, kx) * rz;
-    RT_PRECISE float sy = v3_get(dir, ky) * rz;
+    RT_PRECISE float sx = v3_get(r.dir, kx) * rz;
+    RT_PRECISE float sy = v3_get(r.dir, ky) * rz;
     r.sx = sx;
     r.sy = sy;
     r.sz = rz;
@@ -153,9 +157,12 @@ RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
  * absolute widening is derived from this t's error bound, so a box is never culled against a t
  * this test reports for a triangle inside it.
  * A hit has a finite t: T * rt_rcp(det) overflows to +-inf for a nearly edge-on triangle far away
- * (T huge, det tiny), which tmax = +inf would otherwise accept.
- * t near zero: T is flushed first (a GPU may flush it), then T = 0 reports t = +0 (a hit at the
- * origin, whatever det's sign, so never -0 from 0 * negative). A non-zero T whose quotient
+ * (T huge, det tiny), which tmax = +inf would otherwise accept. For |det| >= 2^126 (coordinates
+ * beyond the documented range) rt_rcp's result would be 0 and t = 0: det is scaled by 1/4 first.
+ * t near zero: T = +-0 reports t = +0 (a hit at the origin, whatever det's sign, so never -0 from
+ * 0 * negative). T itself is not flushed: a denormal T over a tiny det is an ordinary t (edge
+ * functions near 2^-126), and flushing it would report t = 0 far from the origin; that case is
+ * outside the bit-identity assumptions above (a GPU may flush T). A non-zero T whose quotient
  * underflows is a t of |t| < 2^-126 with the sign of T * det: a negative one is reported as -0 and
  * counts as below every tmin >= 0 (-0 included), so a ray leaving a surface with tmin = 0 does not
  * see a triangle just behind its origin (IEEE -0 >= 0 would accept it); a positive one is +0.
@@ -199,15 +206,21 @@ RT_FN bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, f
     RT_PRECISE float scz = r.sz * cz;
     RT_PRECISE float tu = eu * saz;
     RT_PRECISE float tuv_ = tu + ev * sbz;
-    RT_PRECISE float tt = rt_ftz(tuv_ + ew * scz);
-    RT_PRECISE float rcpdet = rt_rcp(det);
-    RT_PRECISE float tq = rt_ftz(tt * rcpdet);
+    RT_PRECISE float tt = tuv_ + ew * scz;
+    /* rt_rcp is 0 for |det| >= 2^126 (a denormal 1/det): divide by det / 4 instead, then scale
+     * back by the exact 1/4; dsc = 1 leaves every other case's bits unchanged */
+    RT_PRECISE float dsc = rt_absf(det) >= rt_as_float(0x7E800000u) ? 0.25f : 1.0f;
+    RT_PRECISE float rcpdet = rt_rcp(det * dsc);
+    RT_PRECISE float tq0 = tt * rcpdet;
+    RT_PRECISE float tq = rt_ftz(tq0 * dsc);
     RT_PRECISE float t = tt == 0.0f ? 0.0f : tq;
     bool below_zero = rt_as_uint(t) == 0x80000000u; /* a negative t that underflowed */
     if (!(t >= tmin && t <= tmax) || !rt_isfinite(t) || (below_zero && tmin >= 0.0f))
         return false;
-    RT_PRECISE float hu = ev * rcpdet;
-    RT_PRECISE float hv = ew * rcpdet;
+    RT_PRECISE float hu0 = ev * rcpdet;
+    RT_PRECISE float hv0 = ew * rcpdet;
+    RT_PRECISE float hu = hu0 * dsc;
+    RT_PRECISE float hv = hv0 * dsc;
     RT_DEREF(tuv) = make_vec3(t, hu, hv);
     return true;
 }

@@ -4,8 +4,10 @@
  * triangles of 9 float32 (any bits: NaN, Inf, denormals, huge) and rays of 6 float32 taken from
  * the tail. Per input: rt_accel_build (binned or naive, two-level or flat, one or two
  * instances), rt_bvh_validate on every mesh tree, and every ray's rt_trace_closest compared to a
- * brute force over the kept triangles with the same kernel test (rt_intersect_tri): the closest
- * t must be equal (ties may differ in prim only at equal t), rt_trace_any must agree on hit/miss.
+ * brute force over the kept triangles with the same kernel test (rt_intersect_tri). Always: a
+ * hit has a finite t no smaller than brute force's, rt_trace_any agrees on hit/miss. Within the
+ * kernels' range (in_range below): hit/miss and the closest t equal brute force's (ties may
+ * differ in prim only at equal t).
  * The brute force uses the kernel's triangle test, so this checks the BVH and the traversal
  * (box culling, ropes, leaf ranges), not the triangle test itself. */
 #include "core/rt_accel.h"
@@ -25,6 +27,26 @@ static float f32(const uint8_t *p)
     float f;
     memcpy(&f, p, 4);
     return f;
+}
+
+/* Inside the kernels' documented range (intersect.h: coordinates 0 or of magnitude in
+ * [2^-60, 2^60], so no product under- or overflows) box culling is consistent with the triangle
+ * test: brute force's closest t is the traversal's. Outside it (random float bits: 2^-103 vertex
+ * coordinates whose edge functions underflow to "on the edge", 2^108 directions whose t
+ * underflows) the two tests may disagree, and only crashes, NaN/inf hits and any-vs-closest
+ * disagreement are failures. */
+static bool in_range(float x)
+{
+    float ax = fabsf(x);
+    return ax == 0.0f || (ax >= 0x1.0p-60f && ax <= 0x1.0p60f);
+}
+
+static bool tri_in_range(const RtTri *tr)
+{
+    bool ok = true;
+    for (int k = 0; k < 3; ++k)
+        ok = ok && in_range(tr->v0[k]) && in_range(tr->v1[k]) && in_range(tr->v2[k]);
+    return ok;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -89,12 +111,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         RtTraceStats st = {0, 0, 0};
         RtHit h = rt_trace_closest(&kd, ray, &st);
         bool any = rt_trace_any(&kd, ray, &st);
-        if (any != (h.prim != RT_INVALID_ID))
-            abort();
+        if (any != (h.prim != RT_INVALID_ID) || (h.prim != RT_INVALID_ID && !isfinite(h.t)))
+            abort(); /* any hit disagrees with closest hit, or a hit at a non-finite t */
         if (!rt_ray_usable(ray) || a->flat)
             continue; /* brute force below mirrors the two-level form only */
         /* brute force with the kernel's own ray set-up and triangle test, over the kept triangles */
         float best = INFINITY;
+        const RtTri *best_tri = NULL;
         for (uint32_t i = 0; i < a->header.num_instances; ++i) {
             const RtInstance *gi = &a->instances[i];
             if (gi->node_count == 0)
@@ -114,20 +137,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 if (rt_intersect_tri(pre, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
                                      make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]),
                                      make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]), 0.0f, INFINITY, &tuv) &&
-                    tuv.x < best)
+                    tuv.x < best) {
                     best = tuv.x;
+                    best_tri = tr;
+                }
             }
         }
-        /* a miss where brute force hits (or the reverse) is never allowed: rt_slab's absolute
-         * widening covers the triangle test's t error, t ~ 0 on a surface included */
-        if ((best < INFINITY) != (h.prim != RT_INVALID_ID)) {
+        if (h.prim != RT_INVALID_ID && h.t < best)
+            abort(); /* closer than any triangle's own t (or a hit where none is): impossible */
+        if (best < INFINITY && !tri_in_range(best_tri))
+            continue;
+        bool ray_in_range = in_range(o.x) && in_range(o.y) && in_range(o.z) && in_range(dir.x) &&
+                            in_range(dir.y) && in_range(dir.z);
+        if (!ray_in_range)
+            continue;
+        /* in range: a miss where brute force hits, or a farther hit, means a box was culled
+         * against a smaller triangle t inside it (rt_slab's absolute widening covers the
+         * triangle test's t error, t ~ 0 on a surface included) */
+        if ((best < INFINITY) != (h.prim != RT_INVALID_ID) || (best < INFINITY && h.t != best)) {
             fprintf(stderr, "fuzz_bvh: ray %zu o %a %a %a d %a %a %a: traversal t %a (prim %u), brute force t %a\n", r, o.x,
                     o.y, o.z, dir.x, dir.y, dir.z, h.t, h.prim, best);
             abort();
-        }
-        if (h.prim != RT_INVALID_ID && (h.t != best || !isfinite(h.t))) {
-            fprintf(stderr, "fuzz_bvh: ray %zu: traversal t %a, brute force t %a\n", r, h.t, best);
-            abort(); /* the closest t is the smallest triangle t, and finite */
         }
     }
     rt_accel_release(a);
