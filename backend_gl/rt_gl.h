@@ -143,7 +143,8 @@ rt_status rt_gl_timer_collect(rt_gl *gl, rt_gl_pass_time *out, int max, int *num
 
 /* --------------------------------------------------------------------------- layout check */
 /* The C side of a buffer struct, checked against the program's std430 layout. The struct
- * variable must be the only member of its block, as everywhere in layout.h; 'array' marks
+ * variable is the only member of its block or (non-array) shares it, offsets then counted from
+ * its first member and the block size not compared (render_layout.h's b_frame, b_bases); 'array' marks
  * "T b_x[];" (checked through GL_TOP_LEVEL_ARRAY_STRIDE), otherwise "T b_x;" (checked through
  * the block's GL_BUFFER_DATA_SIZE). Every buffer variable the program has for that struct must
  * be listed, so a member added to the header but not to the table fails too. */
