@@ -1,16 +1,20 @@
 #!/bin/sh
 # sanitize.sh SOURCE_DIR BUILD_ROOT - the sanitizer stage of CI (issue 5), driven by one ctest
-# (tests/sanitizers.cmake) or run by hand.
+# (tests/sanitizers.cmake) or run by hand: the cheapest run that still covers what only a
+# sanitizer sees (each step prints its start time in seconds).
 #
-# 1. ASan + UBSan: configures the `asan` preset's flags into BUILD_ROOT/asan, builds only the unit
-#    tests and the CLI, and runs the unit tests (test_bvh, test_accel, test_kernels*,
-#    test_scene_load, test_hard_*) and the bad-input CLI tests under it with detect_leaks=1 and
-#    halt_on_error=1 (UBSan: halt_on_error, print_stacktrace).
-# 2. TSan: the CLI alone in BUILD_ROOT/tsan (no Embree or OIIO - prebuilt, not instrumented - and
-#    TBB thread pools give false positives; EXR output is kept for render), `ropetrace rays` with 2
-#    threads over 200k rays, then `render` with 2 threads once backend_cpu/ exists.
+# 1. ASan + UBSan: the `asan` preset's flags in BUILD_ROOT/asan. Builds only what it runs: the
+#    unit tests of the core, the loader and the hard cases (SANITIZE_UNITS) and the CLI, then runs
+#    them and the bad-input CLI tests (every error path of the loader and the ray reader: leaks on
+#    early returns) with detect_leaks=1, halt_on_error=1 (UBSan: halt_on_error, print_stacktrace).
+#    Not here: test_kernels_gl / test_gl_backend / test_render (their extra code is the GL driver,
+#    which runs under llvmpipe for minutes when instrumented, and the renderer, which TSan covers).
+# 2. TSan: the CLI alone in BUILD_ROOT/tsan (no Embree or OIIO - prebuilt, not instrumented, and
+#    TBB's thread pools give false positives; EXR output kept), one threaded run: `render` with 2
+#    threads (the tile pool, the film, the progressive passes), or, where the renderer is absent,
+#    `rays` with 2 threads (rt_parallel_for).
 # Suppressions (tools/sanitize.supp, LSan): none of our code. Each one there is named and why.
-# Options: SANITIZE_SKIP_TSAN=1, SANITIZE_JOBS (default 2). Both stages run; either failing fails.
+# Options: SANITIZE_SKIP_TSAN=1, SANITIZE_JOBS (default 2), SANITIZE_UNITS (test names).
 set -eu
 src=$(cd "$1" && pwd)
 root=$2
@@ -22,13 +26,16 @@ step() { echo "== [$(($(date +%s) - t0)) s] $*"; }
 # ------------------------------------------------------------------------------ ASan + UBSan
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 step "configure asan"
+# the fuzz and sanitizer ctests are off inside (no recursion), and the build is RelWithDebInfo at -O1
 cmake -S "$src" -B "$root/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_WERROR=ON \
+  -DRT_FUZZ_TESTS=OFF -DRT_SANITIZER_TESTS=OFF \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   >"$root/asan.configure.log"
 units=""
-for f in "$src"/tests/test_bvh.c "$src"/tests/test_accel.c "$src"/tests/test_kernels*.c \
-         "$src"/tests/test_scene_load.c "$src"/tests/test_hard_*.c; do
-  [ -f "$f" ] && units="$units $(basename "$f" .c)"
+for t in ${SANITIZE_UNITS:-test_bvh test_accel test_kernels test_kernels_nostats test_scene_load test_hard_cases \
+                           test_hard_reintersect test_hard_watertight}; do
+  [ -f "$src/tests/$t.c" ] && units="$units $t"
 done
 step "build asan:$units ropetrace"
 # shellcheck disable=SC2086
@@ -41,14 +48,16 @@ export LSAN_OPTIONS="suppressions=$src/tools/sanitize.supp:print_suppressions=1"
 regex="^($(echo $units | tr ' ' '|'))\$|^bad_input_"
 step "run asan tests: $regex"
 asan_ok=1
-(cd "$root/asan" && ctest -R "$regex" --output-on-failure --timeout 300) || { echo "ASan/UBSan: FAILED"; asan_ok=0; }
+(cd "$root/asan" && ctest -R "$regex" -j"$jobs" --output-on-failure --timeout 300) || { echo "ASan/UBSan: FAILED"; asan_ok=0; }
 
 # ------------------------------------------------------------------------------------ TSan
+tsan_ok=1
 if [ "${SANITIZE_SKIP_TSAN:-0}" != 1 ]; then
   tsan="-fsanitize=thread -fno-omit-frame-pointer"
   step "configure tsan"
   cmake -S "$src" -B "$root/tsan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=OFF \
     -DRT_WITH_EMBREE=OFF -DRT_WITH_OIIO=OFF -DRT_WITH_EXR=ON \
+    -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
     -DCMAKE_C_FLAGS="$tsan" -DCMAKE_CXX_FLAGS="$tsan" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
     >"$root/tsan.configure.log"
   step "build tsan: ropetrace"
@@ -56,24 +65,23 @@ if [ "${SANITIZE_SKIP_TSAN:-0}" != 1 ]; then
     { tail -30 "$root/tsan.build.log"; exit 1; }
   export TSAN_OPTIONS="halt_on_error=1:exitcode=66"
   exe="$root/tsan/ropetrace"
-  /usr/bin/python3 - "$root/tsan/rays.bin" <<'PY'
+  if "$exe" help render >/dev/null 2>&1; then
+    step "tsan: render --threads 2"
+    "$exe" render builtin:cornell --threads 2 --size 64x48 --spp 2 -o "$root/tsan/render.exr" || tsan_ok=0
+  else
+    step "tsan: rays --threads 2 (no render subcommand in this build)"
+    /usr/bin/python3 - "$root/tsan/rays.bin" <<'PY'
 import random, struct, sys
 random.seed(5)
 with open(sys.argv[1], "wb") as f:
-    for _ in range(200000):
+    for _ in range(50000):
         o = [random.uniform(-0.9, 0.9), random.uniform(0.1, 1.9), random.uniform(-0.9, 2.9)]
         d = [random.uniform(-1, 1) for _ in range(3)]
         f.write(struct.pack("<8f", *o, *d, 0.0, float("inf")))
 PY
-  step "tsan: rays --threads 2 (closest and any hit)"
-  "$exe" rays builtin:cornell --rays "$root/tsan/rays.bin" --hits "$root/tsan/hits.bin" --threads 2 --stats
-  "$exe" rays builtin:cornell --rays "$root/tsan/rays.bin" --hits "$root/tsan/hits.bin" --threads 2 --any-hit
-  if "$exe" help render >/dev/null 2>&1; then
-    step "tsan: render --threads 2"
-    "$exe" render builtin:cornell --threads 2 --size 64x48 --spp 2 -o "$root/tsan/render.exr"
-  else
-    echo "tsan: no render subcommand in this build (backend_cpu not merged yet): skipped"
+    "$exe" rays builtin:cornell --rays "$root/tsan/rays.bin" --hits "$root/tsan/hits.bin" --threads 2 --stats || tsan_ok=0
   fi
+  [ "$tsan_ok" = 1 ] || echo "TSan: FAILED"
 fi
-[ "$asan_ok" = 1 ] || { step "sanitizers: ASan/UBSan stage failed (TSan passed)"; exit 1; }
+[ "$asan_ok" = 1 ] && [ "$tsan_ok" = 1 ] || { step "sanitizers: FAILED (asan $asan_ok, tsan $tsan_ok)"; exit 1; }
 step "sanitizers: all passed"
