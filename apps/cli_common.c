@@ -1,6 +1,9 @@
 /* cli_common.c - shared pieces of the ropetrace subcommands (see rt_cli.h). */
 #include "rt_cli.h"
 #include "io/rt_io.h"
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl.h"
+#endif
 #include <errno.h>
 #include <limits.h>
 #include <pthread.h>
@@ -48,16 +51,11 @@ int rt_cli_usage(const char *cmd, const char *fmt, ...)
     return RT_EXIT_USAGE;
 }
 
-int rt_cli_exit_code(rt_status st)
-{
-    return st == RT_OK ? RT_EXIT_OK : (st == RT_ERR_INPUT ? RT_EXIT_USAGE : RT_EXIT_RUNTIME);
-}
-
 int rt_cli_fail(rt_status st)
 {
     const char *msg = rt_last_error();
     fprintf(stderr, "ropetrace: %s\n", msg && *msg ? msg : "failed (no message recorded)");
-    return rt_cli_exit_code(st == RT_OK ? RT_ERR_RUNTIME : st);
+    return st == RT_ERR_INPUT ? RT_EXIT_USAGE : RT_EXIT_RUNTIME;
 }
 
 int rt_cli_parse_uint(const char *cmd, const char *what, const char *s, unsigned long lo,
@@ -101,7 +99,9 @@ int rt_cli_parse_size(const char *cmd, const char *s, int *w, int *h)
     return 0;
 }
 
-int rt_cli_common_option(rt_cli_opts *o, int c, const char *arg)
+/* A common, accel or GL option: 1 if handled, 0 if not ours, -1 on a bad value (message
+ * printed). */
+static int common_option(rt_cli_opts *o, int c, const char *arg)
 {
     unsigned long v;
     switch (c) {
@@ -139,17 +139,49 @@ int rt_cli_common_option(rt_cli_opts *o, int c, const char *arg)
     case RT_OPT_FLATTEN:
         o->accel.flatten = RT_FLATTEN_ON;
         return 1;
+    case RT_OPT_GL_PLATFORM: {
+#ifdef RT_HAVE_GL
+        rt_gl_platform p;
+        if (rt_gl_platform_parse(arg, &p) != RT_OK) {
+            rt_cli_usage(o->cmd, "--gl-platform: '%s' is neither osmesa nor egl", arg);
+            return -1;
+        }
+        o->gl_platform = (int)p;
+#endif
+        return 1;
+    }
     default:
         return 0;
     }
 }
 
-int rt_cli_bad_option(const rt_cli_opts *o, int c, char **argv)
+int rt_cli_next_option(rt_cli_opts *o, int argc, char **argv, const char *shortopts,
+                       const struct option *longopts)
 {
-    const char *arg = optind > 0 ? argv[optind - 1] : "?";
-    if (c == ':')
-        return rt_cli_usage(o->cmd, "option '%s' needs a value", arg);
-    return rt_cli_usage(o->cmd, "unknown option '%s'", arg);
+    for (;;) {
+        int c = getopt_long(argc, argv, shortopts, longopts, NULL);
+        if (c == '?' || c == ':') {
+            const char *arg = optind > 0 ? argv[optind - 1] : "?";
+            if (c == ':')
+                rt_cli_usage(o->cmd, "option '%s' needs a value", arg);
+            else
+                rt_cli_usage(o->cmd, "unknown option '%s'", arg);
+            return RT_OPT_BAD;
+        }
+        int r = c == -1 ? 0 : common_option(o, c, optarg);
+        if (r < 0)
+            return RT_OPT_BAD;
+        if (r == 0)
+            return c;
+    }
+}
+
+int rt_cli_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **path)
+{
+    if (optind != argc - 1)
+        return rt_cli_usage(o->cmd, optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    *path = argv[optind];
+    return 0;
 }
 
 rt_status rt_cli_load_scene(const char *path, int quiet, rt_scene **out)
@@ -158,6 +190,26 @@ rt_status rt_cli_load_scene(const char *path, int quiet, rt_scene **out)
     *out = NULL;
     rt_clear_error();
     return rt_scene_load(path, out);
+}
+
+rt_status rt_cli_load_accel(const rt_cli_opts *o, const char *path, rt_scene **scene,
+                            rt_accel **accel, rt_render_data **rdata, double ms[3])
+{
+    double t0 = rt_cli_now_us();
+    rt_status st = rt_cli_load_scene(path, o->quiet, scene);
+    double t1 = rt_cli_now_us();
+    if (st == RT_OK)
+        st = rt_accel_build(*scene, &o->accel, accel);
+    double t2 = rt_cli_now_us();
+    if (st == RT_OK && rdata)
+        st = rt_render_data_build(*scene, *accel, rdata);
+    double t3 = rt_cli_now_us();
+    if (ms) {
+        ms[0] = (t1 - t0) * 1e-3;
+        ms[1] = (t2 - t1) * 1e-3;
+        ms[2] = (t3 - t2) * 1e-3;
+    }
+    return st;
 }
 
 /* ------------------------------------------------------------------------------------ JSON */
@@ -212,7 +264,7 @@ void rt_json_free(rt_json *j)
     memset(j, 0, sizeof *j);
 }
 
-const char *rt_cli_cpu_model(void)
+static const char *cpu_model(void)
 {
     static char model[256];
     if (model[0])
@@ -246,7 +298,7 @@ const char *rt_cli_cpu_model(void)
 #define RT_GIT_COMMIT "unknown"
 #endif
 
-void rt_json_run_record(rt_json *j, const char *command, int threads, const char *config_json)
+void rt_json_run_record(rt_json *j, const char *command, int threads, const rt_json *config)
 {
     rt_json_printf(j, "\"run\": {\"program\": \"ropetrace\", \"version\": ");
     rt_json_string(j, RT_VERSION);
@@ -255,9 +307,9 @@ void rt_json_run_record(rt_json *j, const char *command, int threads, const char
     rt_json_printf(j, ", \"command\": ");
     rt_json_string(j, command);
     rt_json_printf(j, ", \"cpu\": ");
-    rt_json_string(j, rt_cli_cpu_model());
+    rt_json_string(j, cpu_model());
     rt_json_printf(j, ", \"cpus_online\": %d, \"threads\": %d, \"configuration\": %s}",
-                   rt_cli_default_threads(), threads, config_json ? config_json : "{}");
+                   rt_cli_default_threads(), threads, config->oom ? "{}" : config->buf);
 }
 
 /* ---------------------------------------------------------------------------- atomic files */
@@ -295,6 +347,16 @@ rt_status rt_atomic_open(rt_atomic_file *af, const char *path)
     if (!af->f) {
         close(fd);
         rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: %s", path, strerror(errno));
+        rt_atomic_abort(af);
+        return st;
+    }
+    return RT_OK;
+}
+
+rt_status rt_atomic_write(rt_atomic_file *af, const void *data, size_t size)
+{
+    if (size && fwrite(data, 1, size, af->f) != size) {
+        rt_status st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", af->path, strerror(errno));
         rt_atomic_abort(af);
         return st;
     }
@@ -342,14 +404,9 @@ rt_status rt_write_file_atomic(const char *path, const void *data, size_t size)
 {
     rt_atomic_file af;
     rt_status st = rt_atomic_open(&af, path);
-    if (st)
-        return st;
-    if (size && fwrite(data, 1, size, af.f) != size) {
-        st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", path, strerror(errno));
-        rt_atomic_abort(&af);
-        return st;
-    }
-    return rt_atomic_commit(&af);
+    if (st == RT_OK)
+        st = rt_atomic_write(&af, data, size);
+    return st == RT_OK ? rt_atomic_commit(&af) : st;
 }
 
 /* ------------------------------------------------------------------------- binary records */

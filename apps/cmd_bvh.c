@@ -135,12 +135,7 @@ int rt_cmd_bvh(int argc, char **argv)
     unsigned long repeat = 1;
     int per_mesh = 0, json = 0, c;
     const char *json_path = NULL;
-    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
+    while ((c = rt_cli_next_option(&o, argc, argv, ":h", longopts)) != -1) {
         switch (c) {
         case OPT_REPEAT:
             if (rt_cli_parse_uint("bvh", "--repeat", optarg, 1, 100000, &repeat))
@@ -151,26 +146,27 @@ int rt_cmd_bvh(int argc, char **argv)
             json = 1;
             json_path = optarg;
             break;
-        default: return rt_cli_bad_option(&o, c, argv);
+        default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
     }
     if (o.help) {
         rt_help_bvh(stdout);
         return RT_EXIT_OK;
     }
-    if (optind != argc - 1)
-        return rt_cli_usage("bvh", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    const char *path;
+    int ur = rt_cli_scene_arg(&o, argc, argv, &path);
+    if (ur)
+        return ur;
     if (per_mesh && o.accel.flatten == RT_FLATTEN_ON)
         return rt_cli_usage("bvh", "--per-mesh needs the two-level structure: drop --flatten");
     if (per_mesh)
         o.accel.flatten = RT_FLATTEN_OFF;
-    const char *path = argv[optind];
 
     rt_scene *scene = NULL;
     rt_status st = rt_cli_load_scene(path, o.quiet, &scene);
     if (st)
         return rt_cli_fail(st);
-    o.accel.build = rt_build_desc_defaults(o.accel.build);
+    o.accel.build = rt_build_desc_defaults(o.accel.build); /* the figures the JSON reports */
 
     double *total = calloc(repeat, sizeof *total);
     double *pool = calloc(repeat, sizeof *pool);
@@ -250,7 +246,7 @@ int rt_cmd_bvh(int argc, char **argv)
             rt_json_printf(&j, "]");
         }
         rt_json_printf(&j, ", ");
-        rt_json_run_record(&j, "bvh", o.threads, cfg.oom ? "{}" : cfg.buf);
+        rt_json_run_record(&j, "bvh", o.threads, &cfg);
         rt_json_printf(&j, "}\n");
         if (j.oom) {
             rt_fail(RT_ERR_RUNTIME, "%s: out of memory writing JSON", path);

@@ -91,12 +91,7 @@ int rt_cmd_depth(int argc, char **argv)
     rt_cli_opts_init(&o, "depth");
     const char *outp = NULL;
     int w = 640, h = 480, heatmap = 0, c;
-    while ((c = getopt_long(argc, argv, ":ho:", longopts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
+    while ((c = rt_cli_next_option(&o, argc, argv, ":ho:", longopts)) != -1) {
         switch (c) {
         case OPT_OUT: outp = optarg; break;
         case OPT_SIZE:
@@ -104,19 +99,21 @@ int rt_cmd_depth(int argc, char **argv)
                 return RT_EXIT_USAGE;
             break;
         case OPT_HEATMAP: heatmap = 1; break;
-        default: return rt_cli_bad_option(&o, c, argv);
+        default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
     }
     if (o.help) {
         rt_help_depth(stdout);
         return RT_EXIT_OK;
     }
-    if (optind != argc - 1)
-        return rt_cli_usage("depth", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    const char *path;
+    int ur = rt_cli_scene_arg(&o, argc, argv, &path);
+    if (ur)
+        return ur;
     if (!outp)
         return rt_cli_usage("depth", "-o OUT.png is required");
     rt_scene *scene = NULL;
-    rt_status st = rt_cli_load_scene(argv[optind], o.quiet, &scene);
+    rt_status st = rt_cli_load_scene(path, o.quiet, &scene);
     if (st)
         return rt_cli_fail(st);
     int rc = RT_EXIT_OK;
@@ -132,7 +129,6 @@ int rt_cmd_depth(int argc, char **argv)
         rc = rt_cli_fail(RT_ERR_RUNTIME);
         goto done;
     }
-    o.accel.build = rt_build_desc_defaults(o.accel.build);
     st = rt_accel_build(scene, &o.accel, &accel);
     if (st) {
         rc = rt_cli_fail(st);

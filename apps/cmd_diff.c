@@ -31,16 +31,10 @@ int rt_cmd_diff(int argc, char **argv)
     rt_cli_opts o;
     rt_cli_opts_init(&o, "diff");
     int json = 0, c;
-    while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
-        if (c == OPT_JSON)
-            json = 1;
-        else
-            return rt_cli_bad_option(&o, c, argv);
+    while ((c = rt_cli_next_option(&o, argc, argv, ":h", opts)) != -1) {
+        if (c != OPT_JSON)
+            return RT_EXIT_USAGE; /* RT_OPT_BAD */
+        json = 1;
     }
     if (o.help) {
         rt_help_diff(stdout);
@@ -93,7 +87,7 @@ int rt_cmd_diff(int argc, char **argv)
         rt_json_printf(&j, "\"psnr\": null, ");
     rt_json_printf(&j, "\"over_1\": %.17g, \"over_5\": %.17g, \"over_20\": %.17g, ", s.over_1,
                    s.over_5, s.over_20);
-    rt_json_run_record(&j, "diff", 1, cfg.oom ? "{}" : cfg.buf);
+    rt_json_run_record(&j, "diff", 1, &cfg);
     rt_json_printf(&j, "}\n");
     int rc = RT_EXIT_OK;
     if (j.oom) {

@@ -11,7 +11,7 @@
 
 #define MAX_SCENES 8
 
-enum { OPT_SCENE = RT_OPT_FIRST_LOCAL, OPT_GL_PLATFORM };
+enum { OPT_SCENE = RT_OPT_FIRST_LOCAL };
 
 void rt_help_kernel_check(FILE *out)
 {
@@ -34,42 +34,24 @@ int rt_cmd_kernel_check(int argc, char **argv)
 {
     static const struct option longopts[] = {RT_CLI_COMMON_OPTIONS, RT_CLI_ACCEL_OPTIONS,
                                              {"scene", required_argument, 0, OPT_SCENE},
-                                             {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
+                                             RT_CLI_GL_OPTION,
                                              {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "kernel-check");
     const char *scene_paths[MAX_SCENES];
-    int num_scenes = 0, platform = 0, c;
-    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
-        switch (c) {
-        case OPT_SCENE:
-            if (num_scenes == MAX_SCENES)
-                return rt_cli_usage("kernel-check", "at most %d scenes", MAX_SCENES);
-            scene_paths[num_scenes++] = optarg;
-            break;
-        case OPT_GL_PLATFORM: {
-#ifdef RT_HAVE_GL
-            rt_gl_platform p;
-            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
-                return rt_cli_usage("kernel-check", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
-            platform = (int)p;
-#endif
-            break;
-        }
-        default: return rt_cli_bad_option(&o, c, argv);
-        }
+    int num_scenes = 0, c;
+    while ((c = rt_cli_next_option(&o, argc, argv, ":h", longopts)) != -1) {
+        if (c != OPT_SCENE)
+            return RT_EXIT_USAGE; /* RT_OPT_BAD */
+        if (num_scenes == MAX_SCENES)
+            return rt_cli_usage("kernel-check", "at most %d scenes", MAX_SCENES);
+        scene_paths[num_scenes++] = optarg;
     }
     if (o.help) {
         rt_help_kernel_check(stdout);
         return RT_EXIT_OK;
     }
 #ifndef RT_HAVE_GL
-    (void)platform;
     rt_fail(RT_ERR_INPUT, "kernel-check: this build has no GL backend");
     return rt_cli_fail(RT_ERR_INPUT);
 #else
@@ -87,13 +69,8 @@ int rt_cmd_kernel_check(int argc, char **argv)
     rt_render_data *rds[MAX_SCENES] = {0};
     rt_kcheck_scene ks[MAX_SCENES];
     rt_status st = RT_OK;
-    o.accel.build = rt_build_desc_defaults(o.accel.build);
     for (int i = 0; i < num_scenes && st == RT_OK; ++i) {
-        st = rt_cli_load_scene(scene_paths[i], o.quiet, &scenes[i]);
-        if (st == RT_OK)
-            st = rt_accel_build(scenes[i], &o.accel, &accels[i]);
-        if (st == RT_OK)
-            st = rt_render_data_build(scenes[i], accels[i], &rds[i]);
+        st = rt_cli_load_accel(&o, scene_paths[i], &scenes[i], &accels[i], &rds[i], NULL);
         const char *slash = strrchr(scene_paths[i], '/');
         ks[i].name = slash ? slash + 1 : scene_paths[i];
         ks[i].scene = scenes[i];
@@ -105,7 +82,7 @@ int rt_cmd_kernel_check(int argc, char **argv)
     if (st == RT_OK) {
         rt_gl_desc desc;
         rt_gl_desc_init(&desc);
-        desc.platform = (rt_gl_platform)platform;
+        desc.platform = (rt_gl_platform)o.gl_platform;
         st = rt_gl_create(&desc, &gl);
     }
     if (st == RT_OK) {

@@ -297,21 +297,7 @@ static void path_end(unsigned s, vec3 radiance)
 #include "core/kernels/compose.h"
 
 /* ---------------------------------------------------------------- options */
-enum {
-    OPT_PIXEL = RT_OPT_FIRST_LOCAL,
-    OPT_SIZE,
-    OPT_SPP,
-    OPT_BOUNCES,
-    OPT_SCALE,
-    OPT_UPSAMPLE,
-    OPT_SEED,
-    OPT_SAMPLE,
-    OPT_CAMERA,
-    OPT_ENV,
-    OPT_JSON,
-    OPT_STEPS,
-    OPT_COMPARE
-};
+enum { OPT_PIXEL = RT_OPT_FIRST_FRAME_LOCAL, OPT_SAMPLE, OPT_JSON, OPT_STEPS, OPT_COMPARE };
 
 
 void rt_help_pixel(FILE *out)
@@ -343,14 +329,10 @@ void rt_help_pixel(FILE *out)
 }
 
 typedef struct pixel_opts {
+    rt_cli_frame_args frame; /* render's options and defaults */
     unsigned long x, y;
     int have_pixel;
-    int width, height;
-    unsigned long spp, bounces, scale, seed, camera;
     long sample;
-    uint32_t upsample;
-    int env_set;
-    float env[3];
     int json, steps;
     const char *compare;
 } pixel_opts;
@@ -375,16 +357,9 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
 {
     static const struct option opts[] = {RT_CLI_COMMON_OPTIONS,
                                          RT_CLI_ACCEL_OPTIONS,
+                                         RT_CLI_FRAME_OPTIONS,
                                          {"pixel", required_argument, 0, OPT_PIXEL},
-                                         {"size", required_argument, 0, OPT_SIZE},
-                                         {"spp", required_argument, 0, OPT_SPP},
-                                         {"bounces", required_argument, 0, OPT_BOUNCES},
-                                         {"indirect-scale", required_argument, 0, OPT_SCALE},
-                                         {"upsample", required_argument, 0, OPT_UPSAMPLE},
-                                         {"seed", required_argument, 0, OPT_SEED},
                                          {"sample", required_argument, 0, OPT_SAMPLE},
-                                         {"camera", required_argument, 0, OPT_CAMERA},
-                                         {"env", required_argument, 0, OPT_ENV},
                                          {"json", no_argument, 0, OPT_JSON},
                                          {"steps", no_argument, 0, OPT_STEPS},
                                          {"compare", required_argument, 0, OPT_COMPARE},
@@ -392,31 +367,16 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
     unsigned long sample = 0;
     int have_sample = 0;
     int c;
-    while ((c = getopt_long(argc, argv, ":h", opts, NULL)) != -1) {
-        int h = rt_cli_common_option(o, c, optarg);
-        if (h < 0)
-            return RT_EXIT_USAGE;
-        if (h > 0)
-            continue;
+    while ((c = rt_cli_next_frame_option(o, &p->frame, argc, argv, ":h", opts)) != -1) {
         int bad = 0;
         switch (c) {
         case OPT_PIXEL:
             bad = parse_pixel(optarg, &p->x, &p->y);
             p->have_pixel = 1;
             break;
-        case OPT_SIZE: bad = rt_cli_parse_size("pixel", optarg, &p->width, &p->height); break;
-        case OPT_SPP: bad = rt_cli_parse_uint("pixel", "--spp", optarg, 1, 1u << 20, &p->spp); break;
-        case OPT_BOUNCES: bad = rt_cli_parse_uint("pixel", "--bounces", optarg, 0, 64, &p->bounces); break;
-        case OPT_SCALE: bad = rt_cli_parse_uint("pixel", "--indirect-scale", optarg, 1, 2, &p->scale); break;
-        case OPT_SEED: bad = rt_cli_parse_uint("pixel", "--seed", optarg, 0, UINT32_MAX, &p->seed); break;
         case OPT_SAMPLE:
             bad = rt_cli_parse_uint("pixel", "--sample", optarg, 0, 1u << 20, &sample);
             have_sample = 1;
-            break;
-        case OPT_CAMERA: bad = rt_cli_parse_uint("pixel", "--camera", optarg, 0, 1u << 20, &p->camera); break;
-        case OPT_ENV:
-            bad = rt_cli_parse_env("pixel", optarg, p->env);
-            p->env_set = 1;
             break;
         case OPT_JSON: p->json = 1; break;
         case OPT_STEPS: p->steps = 1; break;
@@ -426,25 +386,25 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
 #endif
             p->compare = optarg;
             break;
-        case OPT_UPSAMPLE: bad = rt_cli_parse_upsample("pixel", optarg, &p->upsample); break;
-        default: return rt_cli_bad_option(o, c, argv);
+        default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
         if (bad)
             return RT_EXIT_USAGE;
     }
     if (o->help)
         return -1;
-    if (argc - optind != 1)
-        return rt_cli_usage("pixel", "needs exactly one SCENE, got %d", argc - optind);
-    *scene = argv[optind];
+    int ur = rt_cli_frame_scene_arg(o, argc, argv, scene);
+    if (ur)
+        return ur;
+    const rt_cli_frame_args *fa = &p->frame;
     if (!p->have_pixel)
         return rt_cli_usage("pixel", "needs --pixel X,Y");
-    if (p->x >= (unsigned long)p->width || p->y >= (unsigned long)p->height)
+    if (p->x >= (unsigned long)fa->width || p->y >= (unsigned long)fa->height)
         return rt_cli_usage("pixel", "--pixel %lu,%lu is outside the %dx%d image", p->x, p->y,
-                            p->width, p->height);
-    if (have_sample && sample >= p->spp)
-        return rt_cli_usage("pixel", "--sample %lu: there are %lu samples (0..%lu)", sample, p->spp,
-                            p->spp - 1);
+                            fa->width, fa->height);
+    if (have_sample && sample >= fa->spp)
+        return rt_cli_usage("pixel", "--sample %lu: there are %lu samples (0..%lu)", sample, fa->spp,
+                            fa->spp - 1);
     p->sample = have_sample ? (long)sample : -1;
     return 0;
 }
@@ -721,9 +681,8 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    "\"sample\": %ld, \"camera\": %lu, \"env\": [%.9g, %.9g, %.9g], "
                    "\"builder\": \"%s\", \"flatten\": %d}",
                    p->x, p->y, f->width, f->height, f->spp, f->bounces, f->scale,
-                   rt_cli_upsample_names[f->upsample], f->seed, p->sample, p->camera, f->env[0],
-                   f->env[1], f->env[2], o->accel.build.builder == RT_BUILDER_NAIVE ? "naive" : "binned",
-                   (int)o->accel.flatten);
+                   rt_cli_upsample_names[f->upsample], f->seed, p->sample, p->frame.camera, f->env[0],
+                   f->env[1], f->env[2], rt_builder_name(o->accel.build.builder), (int)o->accel.flatten);
 }
 
 #ifdef RT_HAVE_EXR
@@ -758,9 +717,8 @@ int rt_cmd_pixel(int argc, char **argv)
 {
     rt_cli_opts o;
     rt_cli_opts_init(&o, "pixel");
-    /* render's defaults (cmd_render.c) */
-    pixel_opts p = {0, 0, 0, 640, 360, 16, 2, 2, 0, 0, -1, RT_UPSAMPLE_JOINT_BILATERAL, 0,
-                    {0, 0, 0}, 0, 0, NULL};
+    pixel_opts p = {.sample = -1};
+    rt_cli_frame_args_init(&p.frame);
     const char *scene_path = NULL;
     int pr = parse_args(argc, argv, &o, &p, &scene_path);
     if (pr < 0) {
@@ -769,7 +727,6 @@ int rt_cmd_pixel(int argc, char **argv)
     }
     if (pr > 0)
         return pr;
-    o.accel.build = rt_build_desc_defaults(o.accel.build);
 
     rt_scene *scene = NULL;
     rt_accel *accel = NULL;
@@ -778,27 +735,9 @@ int rt_cmd_pixel(int argc, char **argv)
     rt_json cfg = {0};
     int differ = 0;
     RtFrame frame;
-    rt_status st = rt_cli_load_scene(scene_path, o.quiet, &scene);
+    rt_status st = rt_cli_load_accel(&o, scene_path, &scene, &accel, &rdata, NULL);
     if (st == RT_OK)
-        st = rt_accel_build(scene, &o.accel, &accel);
-    if (st == RT_OK)
-        st = rt_render_data_build(scene, accel, &rdata);
-    if (st == RT_OK && p.camera != 0)
-        st = rt_fail(RT_ERR_INPUT, "%s: --camera %lu: the scene model keeps one camera (0)",
-                     scene_path, p.camera);
-    if (st == RT_OK) {
-        rt_frame_options fo = rt_frame_options_default();
-        fo.width = (uint32_t)p.width;
-        fo.height = (uint32_t)p.height;
-        fo.spp = (uint32_t)p.spp;
-        fo.bounces = (uint32_t)p.bounces;
-        fo.scale = (uint32_t)p.scale;
-        fo.upsample = p.upsample;
-        fo.seed = (uint32_t)p.seed;
-        fo.env_set = p.env_set;
-        memcpy(fo.env, p.env, sizeof fo.env);
-        st = rt_frame_make(scene, &fo, &frame);
-    }
+        st = rt_cli_frame_make(&p.frame, scene_path, scene, &frame);
     if (st == RT_OK) {
         frame.tile_x0 = 0; /* absolute pixel coordinates, as the CPU backend passes them */
         frame.tile_y0 = 0;
@@ -837,7 +776,7 @@ int rt_cmd_pixel(int argc, char **argv)
 #endif
         if (p.json && st == RT_OK) {
             em_sep(NULL);
-            rt_json_run_record(&g_em.j, "pixel", o.threads, cfg.oom ? "{}" : cfg.buf);
+            rt_json_run_record(&g_em.j, "pixel", o.threads, &cfg);
         }
         em_close(0);
         if (st == RT_OK && (g_em.j.oom || cfg.oom))

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST, OPT_GL_PLATFORM };
+enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST };
 
 #define RAY_BYTES 32u
 #define HIT_BYTES 20u
@@ -206,11 +206,9 @@ static rt_status write_hits(const char *path, const RtHit *hits, size_t n)
             rt_store_u32le(p + 12, hits[i].prim);
             rt_store_u32le(p + 16, hits[i].inst);
         }
-        if (fwrite(buf, HIT_BYTES, k, af.f) != k) {
-            st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", path, strerror(errno));
-            rt_atomic_abort(&af);
+        st = rt_atomic_write(&af, buf, HIT_BYTES * k);
+        if (st)
             return st;
-        }
     }
     return rt_atomic_commit(&af);
 }
@@ -225,18 +223,13 @@ int rt_cmd_rays(int argc, char **argv)
         {"any-hit", no_argument, 0, OPT_ANY},
         {"stats", no_argument, 0, OPT_STATS},
         {"robust", no_argument, 0, OPT_ROBUST},
-        {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
+        RT_CLI_GL_OPTION,
         {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "rays");
     const char *in = NULL, *outp = NULL;
-    int embree = 0, any = 0, stats = 0, robust = 0, gl = 0, gl_platform = 0, c;
-    while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
+    int embree = 0, any = 0, stats = 0, robust = 0, gl = 0, c;
+    while ((c = rt_cli_next_option(&o, argc, argv, ":h", longopts)) != -1) {
         switch (c) {
         case OPT_RAYS: in = optarg; break;
         case OPT_HITS: outp = optarg; break;
@@ -255,24 +248,17 @@ int rt_cmd_rays(int argc, char **argv)
         case OPT_ANY: any = 1; break;
         case OPT_STATS: stats = 1; break;
         case OPT_ROBUST: robust = 1; break;
-        case OPT_GL_PLATFORM: {
-#ifdef RT_HAVE_GL
-            rt_gl_platform p;
-            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
-                return rt_cli_usage("rays", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
-            gl_platform = (int)p;
-#endif
-            break;
-        }
-        default: return rt_cli_bad_option(&o, c, argv);
+        default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
     }
     if (o.help) {
         rt_help_rays(stdout);
         return RT_EXIT_OK;
     }
-    if (optind != argc - 1)
-        return rt_cli_usage("rays", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    const char *path;
+    int ur = rt_cli_scene_arg(&o, argc, argv, &path);
+    if (ur)
+        return ur;
     if (!in || !outp)
         return rt_cli_usage("rays", "both --rays IN and --hits OUT are required");
 #ifndef RT_HAVE_EMBREE
@@ -281,7 +267,6 @@ int rt_cmd_rays(int argc, char **argv)
         return rt_cli_fail(RT_ERR_INPUT);
     }
 #endif
-    const char *path = argv[optind];
     RtRay *rays = NULL;
     size_t n = 0;
     rt_status st = load_rays(in, &rays, &n);
@@ -328,7 +313,6 @@ int rt_cmd_rays(int argc, char **argv)
         rt_embree_release(e);
 #endif
     } else {
-        o.accel.build = rt_build_desc_defaults(o.accel.build);
         st = rt_accel_build(scene, &o.accel, &accel);
         if (st) {
             rc = rt_cli_fail(st);
@@ -338,7 +322,7 @@ int rt_cmd_rays(int argc, char **argv)
 #ifdef RT_HAVE_GL
         if (gl) {
             double gpu_ms = 0.0;
-            st = rt_gl_trace_rays_run((rt_gl_platform)gl_platform, accel, rays, n, any, hits, &job->nodes[0],
+            st = rt_gl_trace_rays_run((rt_gl_platform)o.gl_platform, accel, rays, n, any, hits, &job->nodes[0],
                                       &gpu_ms, NULL, 0);
             if (st) {
                 rc = rt_cli_fail(st);

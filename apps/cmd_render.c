@@ -20,22 +20,7 @@
 
 #define MAX_OUTPUTS 8
 
-enum {
-    OPT_OUT = 'o',
-    OPT_BACKEND = RT_OPT_FIRST_LOCAL,
-    OPT_SIZE,
-    OPT_SPP,
-    OPT_BOUNCES,
-    OPT_SCALE,
-    OPT_UPSAMPLE,
-    OPT_SEED,
-    OPT_CAMERA,
-    OPT_ENV,
-    OPT_STATS,
-    OPT_TILE,
-    OPT_GL_PLATFORM,
-    OPT_FRAMES
-};
+enum { OPT_OUT = 'o', OPT_BACKEND = RT_OPT_FIRST_FRAME_LOCAL, OPT_STATS, OPT_TILE, OPT_FRAMES };
 
 
 void rt_help_render(FILE *out)
@@ -73,17 +58,13 @@ void rt_help_render(FILE *out)
 }
 
 typedef struct render_opts {
-    int width, height;
-    unsigned long spp, bounces, scale, seed, camera, tile;
-    uint32_t upsample;
-    int env_set;
-    float env[3];
+    rt_cli_frame_args frame;
+    unsigned long tile;
     const char *stats;
     const char *outputs[MAX_OUTPUTS];
     int num_outputs;
     int gl;               /* --backend gl */
-    int gl_platform;      /* rt_gl_platform; 0: auto */
-    unsigned long frames; /* 0: 1 */
+    unsigned long frames;
 } render_opts;
 
 static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, const char **scene)
@@ -91,28 +72,16 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
     static const struct option opts[] = {
         RT_CLI_COMMON_OPTIONS,
         RT_CLI_ACCEL_OPTIONS,
+        RT_CLI_FRAME_OPTIONS,
+        RT_CLI_GL_OPTION,
         {"output", required_argument, 0, OPT_OUT},
         {"backend", required_argument, 0, OPT_BACKEND},
-        {"size", required_argument, 0, OPT_SIZE},
-        {"spp", required_argument, 0, OPT_SPP},
-        {"bounces", required_argument, 0, OPT_BOUNCES},
-        {"indirect-scale", required_argument, 0, OPT_SCALE},
-        {"upsample", required_argument, 0, OPT_UPSAMPLE},
-        {"seed", required_argument, 0, OPT_SEED},
-        {"camera", required_argument, 0, OPT_CAMERA},
-        {"env", required_argument, 0, OPT_ENV},
         {"stats", required_argument, 0, OPT_STATS},
         {"tile", required_argument, 0, OPT_TILE},
-        {"gl-platform", required_argument, 0, OPT_GL_PLATFORM},
         {"frames", required_argument, 0, OPT_FRAMES},
         {0, 0, 0, 0}};
     int c;
-    while ((c = getopt_long(argc, argv, ":ho:", opts, NULL)) != -1) {
-        int h = rt_cli_common_option(o, c, optarg);
-        if (h < 0)
-            return RT_EXIT_USAGE;
-        if (h > 0)
-            continue;
+    while ((c = rt_cli_next_frame_option(o, &r->frame, argc, argv, ":ho:", opts)) != -1) {
         int bad = 0;
         switch (c) {
         case OPT_OUT:
@@ -133,39 +102,19 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
 #endif
                 );
             break;
-        case OPT_GL_PLATFORM: {
-#ifdef RT_HAVE_GL
-            rt_gl_platform p;
-            if (rt_gl_platform_parse(optarg, &p) != RT_OK)
-                return rt_cli_usage("render", "--gl-platform: '%s' is neither osmesa nor egl", optarg);
-            r->gl_platform = (int)p;
-#endif
-            break;
-        }
         case OPT_FRAMES: bad = rt_cli_parse_uint("render", "--frames", optarg, 1, 100000, &r->frames); break;
-        case OPT_SIZE: bad = rt_cli_parse_size("render", optarg, &r->width, &r->height); break;
-        case OPT_SPP: bad = rt_cli_parse_uint("render", "--spp", optarg, 1, 1u << 20, &r->spp); break;
-        case OPT_BOUNCES: bad = rt_cli_parse_uint("render", "--bounces", optarg, 0, 64, &r->bounces); break;
-        case OPT_SCALE: bad = rt_cli_parse_uint("render", "--indirect-scale", optarg, 1, 2, &r->scale); break;
-        case OPT_SEED: bad = rt_cli_parse_uint("render", "--seed", optarg, 0, UINT32_MAX, &r->seed); break;
-        case OPT_CAMERA: bad = rt_cli_parse_uint("render", "--camera", optarg, 0, 1u << 20, &r->camera); break;
         case OPT_TILE: bad = rt_cli_parse_uint("render", "--tile", optarg, 1, 4096, &r->tile); break;
-        case OPT_ENV:
-            bad = rt_cli_parse_env("render", optarg, r->env);
-            r->env_set = 1;
-            break;
         case OPT_STATS: r->stats = optarg; break;
-        case OPT_UPSAMPLE: bad = rt_cli_parse_upsample("render", optarg, &r->upsample); break;
-        default: return rt_cli_bad_option(o, c, argv);
+        default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
         if (bad)
             return RT_EXIT_USAGE;
     }
     if (o->help)
         return -1;
-    if (argc - optind != 1)
-        return rt_cli_usage("render", "needs exactly one SCENE, got %d", argc - optind);
-    *scene = argv[optind];
+    int ur = rt_cli_frame_scene_arg(o, argc, argv, scene);
+    if (ur)
+        return ur;
     if (r->num_outputs == 0 && !r->stats)
         return rt_cli_usage("render", "nothing to write: give -o OUT.exr|OUT.png or --stats");
     for (int i = 0; i < r->num_outputs; ++i) {
@@ -198,10 +147,9 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    "\"bounces\": %u, \"indirect_scale\": %u, \"upsample\": \"%s\", \"seed\": %u, "
                    "\"camera\": %lu, \"env\": [%.9g, %.9g, %.9g], \"threads\": %d, \"tile\": %u, "
                    "\"builder\": \"%s\", \"flatten\": %d}",
-                   f->width, f->height, f->spp, f->bounces, f->scale, rt_cli_upsample_names[r->upsample],
-                   f->seed, r->camera, f->env[0], f->env[1], f->env[2], o->threads, tile,
-                   o->accel.build.builder == RT_BUILDER_NAIVE ? "naive" : "binned",
-                   (int)o->accel.flatten);
+                   f->width, f->height, f->spp, f->bounces, f->scale, rt_cli_upsample_names[f->upsample],
+                   f->seed, r->frame.camera, f->env[0], f->env[1], f->env[2], o->threads, tile,
+                   rt_builder_name(o->accel.build.builder), (int)o->accel.flatten);
 }
 
 static void timings_json(rt_json *j, double load_ms, double accel_ms, double prep_ms,
@@ -251,8 +199,8 @@ int rt_cmd_render(int argc, char **argv)
 {
     rt_cli_opts o;
     rt_cli_opts_init(&o, "render");
-    render_opts r = {640, 360, 16, 2, 2, 0, 0, RT_CPU_DEFAULT_TILE, RT_UPSAMPLE_JOINT_BILATERAL,
-                     0, {0, 0, 0}, NULL, {0}, 0, 0, 0, 1};
+    render_opts r = {.tile = RT_CPU_DEFAULT_TILE, .frames = 1};
+    rt_cli_frame_args_init(&r.frame);
     const char *scene_path = NULL;
     int pr = parse_args(argc, argv, &o, &r, &scene_path);
     if (pr < 0) {
@@ -261,7 +209,6 @@ int rt_cmd_render(int argc, char **argv)
     }
     if (pr > 0)
         return pr;
-    o.accel.build = rt_build_desc_defaults(o.accel.build);
 
     rt_scene *scene = NULL;
     rt_accel *accel = NULL;
@@ -269,35 +216,16 @@ int rt_cmd_render(int argc, char **argv)
     rt_cpu_renderer *cpu = NULL;
     rt_cpu_images img = {0};
     rt_json cfg = {0}, run = {0}, tim = {0}, stats = {0};
-    double t0 = rt_cli_now_us();
-    rt_status st = rt_cli_load_scene(scene_path, o.quiet, &scene);
-    double t1 = rt_cli_now_us();
-    if (st == RT_OK)
-        st = rt_accel_build(scene, &o.accel, &accel);
-    double t2 = rt_cli_now_us();
+    double ms[3] = {0, 0, 0}; /* load, accel, render data */
+    rt_status st = rt_cli_load_accel(&o, scene_path, &scene, &accel, &rdata, ms);
     RtFrame frame;
+    double t2 = rt_cli_now_us();
     if (st == RT_OK)
-        st = rt_render_data_build(scene, accel, &rdata);
-    if (st == RT_OK && r.camera != 0)
-        st = rt_fail(RT_ERR_INPUT, "%s: --camera %lu: the scene model keeps one camera (0)",
-                     scene_path, r.camera);
-    if (st == RT_OK) {
-        rt_frame_options fo = rt_frame_options_default();
-        fo.width = (uint32_t)r.width;
-        fo.height = (uint32_t)r.height;
-        fo.spp = (uint32_t)r.spp;
-        fo.bounces = (uint32_t)r.bounces;
-        fo.scale = (uint32_t)r.scale;
-        fo.upsample = r.upsample;
-        fo.seed = (uint32_t)r.seed;
-        fo.env_set = r.env_set;
-        memcpy(fo.env, r.env, sizeof fo.env);
-        st = rt_frame_make(scene, &fo, &frame);
-    }
+        st = rt_cli_frame_make(&r.frame, scene_path, scene, &frame);
     double t3 = rt_cli_now_us();
 #ifdef RT_HAVE_GL
     if (st == RT_OK && r.gl) {
-        rt_gl_render_run gr = {(rt_gl_platform)r.gl_platform, (uint32_t)r.frames, 0, o.quiet};
+        rt_gl_render_run gr = {(rt_gl_platform)o.gl_platform, (uint32_t)r.frames, 0, o.quiet};
         st = rt_gl_render_frames(&gr, accel, rdata, &frame, &img, stderr);
     }
 #endif
@@ -318,9 +246,9 @@ int rt_cmd_render(int argc, char **argv)
     if (st == RT_OK) {
         config_json(&cfg, scene_path, &o, &r, &frame, (unsigned)r.tile);
         rt_json_printf(&run, "{");
-        rt_json_run_record(&run, "render", o.threads, cfg.oom ? "{}" : cfg.buf);
+        rt_json_run_record(&run, "render", o.threads, &cfg);
         rt_json_printf(&run, "}");
-        timings_json(&tim, (t1 - t0) * 1e-3, (t2 - t1) * 1e-3, (t3 - t2) * 1e-3, &img);
+        timings_json(&tim, ms[0], ms[1], ms[2] + (t3 - t2) * 1e-3, &img);
         char seed[16];
         snprintf(seed, sizeof seed, "%u", frame.seed);
         if (cfg.oom || run.oom || tim.oom)
@@ -337,7 +265,7 @@ int rt_cmd_render(int argc, char **argv)
                 rt_json_string(&stats, r.outputs[i]);
             }
             rt_json_printf(&stats, "], ");
-            rt_json_run_record(&stats, "render", o.threads, cfg.buf);
+            rt_json_run_record(&stats, "render", o.threads, &cfg);
             rt_json_printf(&stats, "}\n");
             st = stats.oom ? rt_fail(RT_ERR_RUNTIME, "render: out of memory for --stats")
                            : rt_write_file_atomic(r.stats, stats.buf, stats.len);

@@ -1,8 +1,6 @@
 /* cmd_triangles.c - `ropetrace triangles`: the scene's world-space triangles, for external tools
  * and brute-force checks. */
 #include "rt_cli.h"
-#include <errno.h>
-#include <string.h>
 
 enum { OPT_OUT = 'o' };
 
@@ -36,27 +34,23 @@ int rt_cmd_triangles(int argc, char **argv)
     rt_cli_opts_init(&o, "triangles");
     const char *outp = NULL;
     int c;
-    while ((c = getopt_long(argc, argv, ":ho:", longopts, NULL)) != -1) {
-        int r = rt_cli_common_option(&o, c, optarg);
-        if (r < 0)
-            return RT_EXIT_USAGE;
-        if (r > 0)
-            continue;
-        if (c == OPT_OUT)
-            outp = optarg;
-        else
-            return rt_cli_bad_option(&o, c, argv);
+    while ((c = rt_cli_next_option(&o, argc, argv, ":ho:", longopts)) != -1) {
+        if (c != OPT_OUT)
+            return RT_EXIT_USAGE; /* RT_OPT_BAD */
+        outp = optarg;
     }
     if (o.help) {
         rt_help_triangles(stdout);
         return RT_EXIT_OK;
     }
-    if (optind != argc - 1)
-        return rt_cli_usage("triangles", optind >= argc ? "no SCENE given" : "more than one SCENE given");
+    const char *path;
+    int ur = rt_cli_scene_arg(&o, argc, argv, &path);
+    if (ur)
+        return ur;
     if (!outp)
         return rt_cli_usage("triangles", "-o OUT is required");
     rt_scene *scene = NULL;
-    rt_status st = rt_cli_load_scene(argv[optind], o.quiet, &scene);
+    rt_status st = rt_cli_load_scene(path, o.quiet, &scene);
     if (st)
         return rt_cli_fail(st);
     rt_atomic_file af;
@@ -81,9 +75,8 @@ int rt_cmd_triangles(int argc, char **argv)
                 }
             for (int k = 0; k < 3; ++k)
                 xform(in->object_to_world, &m->positions[3 * (size_t)m->indices[3 * (size_t)t + k]], rec + 12 * k);
-            if (fwrite(rec, sizeof rec, 1, af.f) != 1) {
-                st = rt_fail(RT_ERR_RUNTIME, "%s: write failed: %s", outp, strerror(errno));
-                rt_atomic_abort(&af);
+            st = rt_atomic_write(&af, rec, sizeof rec);
+            if (st) {
                 rt_scene_release(scene);
                 return rt_cli_fail(st);
             }

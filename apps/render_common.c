@@ -7,7 +7,7 @@
 #ifdef RT_HAVE_OIIO
 #include "io/rt_image_read.h"
 #endif
-#include "rt_cli.h"
+#include "core/rt_frame.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -84,7 +84,7 @@ rt_status rt_cli_read_rgb8(const char *path, uint8_t **rgb, int *width, int *hei
 
 const char *const rt_cli_upsample_names[3] = {"nearest", "bilinear", "joint-bilateral"};
 
-int rt_cli_parse_env(const char *cmd, const char *s, float env[3])
+static int parse_env(const char *cmd, const char *s, float env[3])
 {
     const char *p = s;
     for (int k = 0; k < 3; ++k) {
@@ -100,7 +100,7 @@ int rt_cli_parse_env(const char *cmd, const char *s, float env[3])
     return 0;
 }
 
-int rt_cli_parse_upsample(const char *cmd, const char *s, uint32_t *mode)
+static int parse_upsample(const char *cmd, const char *s, uint32_t *mode)
 {
     for (uint32_t i = 0; i < 3; ++i)
         if (strcmp(s, rt_cli_upsample_names[i]) == 0) {
@@ -108,4 +108,76 @@ int rt_cli_parse_upsample(const char *cmd, const char *s, uint32_t *mode)
             return 0;
         }
     return rt_cli_usage(cmd, "--upsample: '%s' is not nearest, bilinear or joint-bilateral", s);
+}
+
+void rt_cli_frame_args_init(rt_cli_frame_args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->width = 640;
+    a->height = 360;
+    a->spp = 16;
+    a->bounces = 2;
+    a->scale = 2;
+    a->upsample = RT_UPSAMPLE_JOINT_BILATERAL;
+}
+
+/* A frame option: 0 if not one, 1 if applied, -1 on a bad value (message printed). */
+static int frame_option(const char *cmd, rt_cli_frame_args *a, int c, const char *arg)
+{
+    int bad = 0;
+    switch (c) {
+    case RT_OPT_SIZE: bad = rt_cli_parse_size(cmd, arg, &a->width, &a->height); break;
+    case RT_OPT_SPP: bad = rt_cli_parse_uint(cmd, "--spp", arg, 1, 1u << 20, &a->spp); break;
+    case RT_OPT_BOUNCES: bad = rt_cli_parse_uint(cmd, "--bounces", arg, 0, 64, &a->bounces); break;
+    case RT_OPT_SCALE: bad = rt_cli_parse_uint(cmd, "--indirect-scale", arg, 1, 2, &a->scale); break;
+    case RT_OPT_SEED: bad = rt_cli_parse_uint(cmd, "--seed", arg, 0, UINT32_MAX, &a->seed); break;
+    case RT_OPT_CAMERA: bad = rt_cli_parse_uint(cmd, "--camera", arg, 0, 1u << 20, &a->camera); break;
+    case RT_OPT_ENV:
+        bad = parse_env(cmd, arg, a->env);
+        a->env_set = 1;
+        break;
+    case RT_OPT_UPSAMPLE: bad = parse_upsample(cmd, arg, &a->upsample); break;
+    default: return 0;
+    }
+    return bad ? -1 : 1;
+}
+
+int rt_cli_next_frame_option(rt_cli_opts *o, rt_cli_frame_args *a, int argc, char **argv,
+                             const char *shortopts, const struct option *longopts)
+{
+    for (;;) {
+        int c = rt_cli_next_option(o, argc, argv, shortopts, longopts);
+        int r = c == -1 || c == RT_OPT_BAD ? 0 : frame_option(o->cmd, a, c, optarg);
+        if (r < 0)
+            return RT_OPT_BAD;
+        if (r == 0)
+            return c;
+    }
+}
+
+int rt_cli_frame_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **path)
+{
+    if (argc - optind != 1)
+        return rt_cli_usage(o->cmd, "needs exactly one SCENE, got %d", argc - optind);
+    *path = argv[optind];
+    return 0;
+}
+
+rt_status rt_cli_frame_make(const rt_cli_frame_args *a, const char *path, const rt_scene *scene,
+                            RtFrame *frame)
+{
+    if (a->camera != 0)
+        return rt_fail(RT_ERR_INPUT, "%s: --camera %lu: the scene model keeps one camera (0)", path,
+                       a->camera);
+    rt_frame_options fo = rt_frame_options_default();
+    fo.width = (uint32_t)a->width;
+    fo.height = (uint32_t)a->height;
+    fo.spp = (uint32_t)a->spp;
+    fo.bounces = (uint32_t)a->bounces;
+    fo.scale = (uint32_t)a->scale;
+    fo.upsample = a->upsample;
+    fo.seed = (uint32_t)a->seed;
+    fo.env_set = a->env_set;
+    memcpy(fo.env, a->env, sizeof fo.env);
+    return rt_frame_make(scene, &fo, frame);
 }

@@ -9,6 +9,7 @@
 #include "core/rt_error.h"
 #include "core/rt_scene.h"
 #include "core/rt_accel.h"
+#include "core/rt_render_data.h"
 
 /* exit codes: the contract of every subcommand */
 #define RT_EXIT_OK 0
@@ -41,6 +42,8 @@ enum {
     RT_OPT_BIN_BITS,
     RT_OPT_BIN_CAP,
     RT_OPT_FLATTEN,
+    RT_OPT_GL_PLATFORM,
+    RT_OPT_BAD, /* rt_cli_next_option: a bad option or value, the message printed */
     RT_OPT_FIRST_LOCAL /* subcommands number their own options from here */
 };
 #define RT_CLI_COMMON_OPTIONS                                                                   \
@@ -51,6 +54,7 @@ enum {
         {"bin-bits", required_argument, 0, RT_OPT_BIN_BITS},                                   \
         {"bin-cap", required_argument, 0, RT_OPT_BIN_CAP},                                     \
         {"flatten", no_argument, 0, RT_OPT_FLATTEN}
+#define RT_CLI_GL_OPTION {"gl-platform", required_argument, 0, RT_OPT_GL_PLATFORM}
 #define RT_CLI_COMMON_HELP                                                                      \
     "  --threads N       worker threads (default: the number of online CPUs)\n"                 \
     "  --quiet           no warnings\n"                                                         \
@@ -68,19 +72,21 @@ typedef struct rt_cli_opts {
     int quiet;
     int help;
     rt_accel_desc accel;
+    int gl_platform; /* rt_gl_platform of --gl-platform; 0: the backend's default */
 } rt_cli_opts;
 
 void rt_cli_opts_init(rt_cli_opts *o, const char *cmd);
-/* Handle a common or accel option; returns 1 if handled, 0 if not ours, -1 on a bad value
- * (message already printed). */
-int rt_cli_common_option(rt_cli_opts *o, int c, const char *arg);
-/* getopt_long's '?' or ':' result: prints one line and returns RT_EXIT_USAGE. */
-int rt_cli_bad_option(const rt_cli_opts *o, int c, char **argv);
+/* getopt_long with the common, accel and --gl-platform options applied to o: returns the next
+ * option that is the command's own, -1 after the last, or RT_OPT_BAD for an unknown option, a
+ * missing value or a bad value (the one-line usage message already printed). */
+int rt_cli_next_option(rt_cli_opts *o, int argc, char **argv, const char *shortopts,
+                       const struct option *longopts);
+/* The one SCENE operand after the options: 0 with *path set, or a usage error's exit code. */
+int rt_cli_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **path);
 /* One line "ropetrace: CMD: message (see 'ropetrace help CMD')" and RT_EXIT_USAGE. */
 int rt_cli_usage(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* Print rt_last_error as "ropetrace: <message>" and map its status to an exit code. */
 int rt_cli_fail(rt_status st);
-int rt_cli_exit_code(rt_status st);
 
 /* Strict number parsing: the whole string, inside [lo, hi]. Return 0 on success. */
 int rt_cli_parse_uint(const char *cmd, const char *what, const char *s, unsigned long lo,
@@ -92,6 +98,11 @@ int rt_cli_default_threads(void);
 double rt_cli_now_us(void);
 
 rt_status rt_cli_load_scene(const char *path, int quiet, rt_scene **out);
+/* The scene at path (rt_cli_load_scene), its acceleration structure built with o's settings and,
+ * where rdata is not NULL, its render data. What was made is returned on failure too, for the
+ * caller to release. ms, where not NULL, gets each step's wall time: load, accel, render data. */
+rt_status rt_cli_load_accel(const rt_cli_opts *o, const char *path, rt_scene **scene,
+                            rt_accel **accel, rt_render_data **rdata, double ms[3]);
 
 /* A growing text buffer for JSON. Out of memory is remembered and reported by rt_json_take. */
 typedef struct rt_json {
@@ -102,10 +113,10 @@ typedef struct rt_json {
 void rt_json_printf(rt_json *j, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void rt_json_string(rt_json *j, const char *s); /* quoted and escaped */
 void rt_json_free(rt_json *j);
-/* The run record: "run": {version, commit, cpu, threads, configuration}. config_json is a JSON
- * object (the command's settings). Appended as a member, without a leading comma. */
-void rt_json_run_record(rt_json *j, const char *command, int threads, const char *config_json);
-const char *rt_cli_cpu_model(void);
+/* The run record: "run": {version, commit, cpu, threads, configuration}. config holds a JSON
+ * object (the command's settings; {} if it ran out of memory). Appended as a member, without a
+ * leading comma. */
+void rt_json_run_record(rt_json *j, const char *command, int threads, const rt_json *config);
 
 /* A file written under a temporary name in the same directory and renamed on commit, so a
  * reader never sees half a file. Errors name the file. */
@@ -116,6 +127,8 @@ typedef struct rt_atomic_file {
     int created; /* tmp exists on disk */
 } rt_atomic_file;
 rt_status rt_atomic_open(rt_atomic_file *af, const char *path);
+/* Writes size bytes; on failure aborts af and fails naming the file. */
+rt_status rt_atomic_write(rt_atomic_file *af, const void *data, size_t size);
 rt_status rt_atomic_commit(rt_atomic_file *af);
 void rt_atomic_abort(rt_atomic_file *af);
 rt_status rt_write_file_atomic(const char *path, const void *data, size_t size);

@@ -1,6 +1,7 @@
-/* rt_render_cli.h - what `render` and `diff` share: the 8-bit sRGB view of a linear image (the
- * tone map of core/kernels/compose.h, so a PNG written by `render` and an EXR tone-mapped by
- * `diff` are the same bytes) and reading either kind of file as 8-bit RGB. */
+/* rt_render_cli.h - what `render`, `pixel` and `diff` share: the frame options (so pixel re-runs
+ * exactly what render ran), the 8-bit sRGB view of a linear image (the tone map of
+ * core/kernels/compose.h, so a PNG written by `render` and an EXR tone-mapped by `diff` are the
+ * same bytes) and reading either kind of file as 8-bit RGB. */
 #ifndef RT_RENDER_CLI_H
 #define RT_RENDER_CLI_H
 #include <stddef.h>
@@ -8,6 +9,7 @@
 #include "core/rt_error.h"
 #include "core/kernels/render_layout.h"
 #include <stdio.h>
+#include "rt_cli.h"
 
 int rt_cmd_render(int argc, char **argv);
 int rt_cmd_diff(int argc, char **argv);
@@ -17,11 +19,42 @@ void rt_help_diff(FILE *out);
 /* n linear RGB(A) pixels (stride 'stride' floats, the first three used) to n * 3 sRGB bytes. */
 void rt_cli_tonemap_rgb8(const float *linear, size_t n, size_t stride, uint8_t *rgb);
 
-/* Options that render and pixel share (so pixel re-runs exactly what render ran). Each returns
- * 0, or reports a usage error for command cmd and returns its exit code. */
+/* The options that set the frame, with render's defaults (rt_cli_frame_args_init). */
+typedef struct rt_cli_frame_args {
+    int width, height;
+    unsigned long spp, bounces, scale, seed, camera;
+    uint32_t upsample;
+    int env_set;
+    float env[3];
+} rt_cli_frame_args;
+enum {
+    RT_OPT_SIZE = RT_OPT_FIRST_LOCAL,
+    RT_OPT_SPP,
+    RT_OPT_BOUNCES,
+    RT_OPT_SCALE,
+    RT_OPT_UPSAMPLE,
+    RT_OPT_SEED,
+    RT_OPT_CAMERA,
+    RT_OPT_ENV,
+    RT_OPT_FIRST_FRAME_LOCAL /* render and pixel number their own options from here */
+};
+#define RT_CLI_FRAME_OPTIONS                                                                    \
+    {"size", required_argument, 0, RT_OPT_SIZE}, {"spp", required_argument, 0, RT_OPT_SPP},    \
+        {"bounces", required_argument, 0, RT_OPT_BOUNCES},                                     \
+        {"indirect-scale", required_argument, 0, RT_OPT_SCALE},                                \
+        {"upsample", required_argument, 0, RT_OPT_UPSAMPLE},                                   \
+        {"seed", required_argument, 0, RT_OPT_SEED},                                           \
+        {"camera", required_argument, 0, RT_OPT_CAMERA}, {"env", required_argument, 0, RT_OPT_ENV}
+void rt_cli_frame_args_init(rt_cli_frame_args *a);
+/* rt_cli_next_option that also applies the frame options to a. */
+int rt_cli_next_frame_option(rt_cli_opts *o, rt_cli_frame_args *a, int argc, char **argv,
+                             const char *shortopts, const struct option *longopts);
+/* After the options: 0 with *path set to the one SCENE operand, or a usage error's exit code. */
+int rt_cli_frame_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **path);
+/* The frame of a (--camera checked: the scene model keeps one camera) for the scene at path. */
+rt_status rt_cli_frame_make(const rt_cli_frame_args *a, const char *path, const rt_scene *scene,
+                            RtFrame *frame);
 extern const char *const rt_cli_upsample_names[3]; /* by RT_UPSAMPLE_* */
-int rt_cli_parse_env(const char *cmd, const char *s, float env[3]);
-int rt_cli_parse_upsample(const char *cmd, const char *s, uint32_t *mode);
 
 /* 1 if the path ends in .exr (any case). */
 int rt_cli_is_exr(const char *path);
