@@ -1,11 +1,18 @@
 /* rt_hard.h - what the hard-case tests (tests/test_hard_*.c) share: generated scenes, the
  * float64 brute-force reference that decides, the backends under test, and the per-case tally.
  *
- * Backends: a case traces its rays through hard_trace(ctx, backend, ...). HARD_CPU is the roped
- * traversal (rt_trace_closest on the accel's arrays), HARD_CPU_FLAT the same on the flattened
- * single-level tree, HARD_EMBREE Embree 3 with RTC_SCENE_FLAG_ROBUST (apps/embree_oracle.c, linked
- * into these tests by tests/hard.cmake). The GL backend is one more enum value and one more case
- * in hard_trace once its ray-query path exists; the cases themselves do not change.
+ * Backends: HARD_CPU is the roped traversal (rt_trace_closest on the accel's arrays),
+ * HARD_CPU_FLAT the same on the flattened single-level tree, HARD_GL / HARD_GL_FLAT the same two
+ * trees on the GL compute backend (shaders/rays.comp through rt_gl_trace_rays, under OSMesa /
+ * llvmpipe here and in CI), HARD_EMBREE Embree 3 with RTC_SCENE_FLAG_ROBUST (apps/embree_oracle.c,
+ * linked into these tests by tests/hard.cmake).
+ *
+ * GL work is batched: a case collects its rays in a hard_batch, hard_batch_run answers all of
+ * them on every backend at once (closest hit, and any hit on ours and GL), and the case tallies
+ * from the batch. hard_batch_run also compares GL's answers with the CPU's bit for bit (t, u, v,
+ * prim, inst; the occlusion flag) and counts the differing rays per GL row (expected 0): the two
+ * backends run the same kernel source, so any difference is a bug, not rounding. One GL context
+ * serves the whole test executable (hard_gl); no GL context is a failure, never a skip.
  *
  * The reference: every triangle of every instance, the ray moved into object space with the
  * double-precision world_to_object of the scene (the exact inverse of the placement, not the float
@@ -19,6 +26,9 @@
 #include "core/kernels/traverse.h"
 #ifdef RT_HAVE_EMBREE
 #include "apps/rt_embree.h"
+#endif
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl_render.h"
 #endif
 #include <math.h>
 #include <stdint.h>
@@ -192,10 +202,50 @@ static inline hard_ref hard_reference(const rt_scene *s, RtRay ray, uint32_t ski
 typedef enum hard_backend {
     HARD_CPU = 0,      /* roped two-level traversal */
     HARD_CPU_FLAT = 1, /* roped traversal of the flattened single-level tree */
-    HARD_EMBREE = 2,   /* Embree 3, RTC_SCENE_FLAG_ROBUST */
-    HARD_BACKENDS = 3
+    HARD_GL = 2,       /* HARD_CPU's tree on the GL backend (batched only) */
+    HARD_GL_FLAT = 3,  /* HARD_CPU_FLAT's tree on the GL backend (batched only) */
+    HARD_EMBREE = 4,   /* Embree 3, RTC_SCENE_FLAG_ROBUST */
+    HARD_BACKENDS = 5
 } hard_backend;
-static const char *const hard_backend_names[HARD_BACKENDS] = {"ours", "ours-flat", "embree-robust"};
+static const char *const hard_backend_names[HARD_BACKENDS] = {"ours", "ours-flat", "gl", "gl-flat", "embree-robust"};
+
+static inline int hard_is_gl(int b) { return b == HARD_GL || b == HARD_GL_FLAT; }
+/* The tree a backend of ours traverses: 0 two-level, 1 flat. */
+static inline int hard_tree(int b) { return b == HARD_CPU_FLAT || b == HARD_GL_FLAT; }
+/* Ours: the backends that share the kernels (CPU and GL), held to zero misses and mismatches. */
+static inline int hard_ours(int b) { return b != HARD_EMBREE; }
+
+/* ----------------------------------------------------------------- the one GL context */
+#ifdef RT_HAVE_GL
+static rt_gl *hard_gl_context;
+static double hard_gl_ms; /* wall time spent in rt_gl_trace_rays, all batches */
+static int hard_gl_calls;
+
+static inline rt_gl *hard_gl(void)
+{
+    if (!hard_gl_context) {
+        rt_gl_desc desc;
+        rt_gl_desc_init(&desc);
+        REQUIRE(rt_gl_create(&desc, &hard_gl_context) == RT_OK, "no GL context (OSMesa expected): %s", rt_last_error());
+        printf("GL: %s, %s\n", rt_gl_get_info(hard_gl_context)->renderer, rt_gl_get_info(hard_gl_context)->version);
+    }
+    return hard_gl_context;
+}
+#endif
+
+/* What main returns: releases the GL context, reports GL's share of the time, finishes. */
+static inline int hard_finish(const char *name)
+{
+#ifdef RT_HAVE_GL
+    printf("%s: GL batches %d, %.0f ms in rt_gl_trace_rays\n", name, hard_gl_calls, hard_gl_ms);
+    if (hard_gl_context)
+        rt_gl_release(hard_gl_context);
+    hard_gl_context = NULL;
+#else
+    CHECK(0, "built without the GL backend (backend_gl): the hard cases need it");
+#endif
+    return rt_test_finish(name);
+}
 
 typedef struct hard_ctx {
     const rt_scene *scene;
@@ -240,12 +290,14 @@ static inline void hard_ctx_free(hard_ctx *c)
 
 static inline int hard_have(hard_backend b)
 {
-#ifdef RT_HAVE_EMBREE
-    (void)b;
-    return 1;
-#else
-    return b != HARD_EMBREE;
+    int ok = b < HARD_BACKENDS;
+#ifndef RT_HAVE_EMBREE
+    ok = ok && b != HARD_EMBREE;
 #endif
+#ifndef RT_HAVE_GL
+    ok = ok && !hard_is_gl(b);
+#endif
+    return ok;
 }
 
 /* Embree asserts (aborts) on rays outside its valid range: components beyond FLT_LARGE
@@ -259,7 +311,7 @@ static inline int hard_accepts(hard_backend b, RtRay r)
            fabsf(r.dir.y) < big && fabsf(r.dir.z) < big;
 }
 
-/* Closest hit of one ray on backend b. */
+/* Closest hit of one ray on backend b (not GL: GL is batched, hard_batch_run). */
 static inline RtHit hard_trace(const hard_ctx *c, hard_backend b, RtRay ray)
 {
     RtTraceStats st = {0, 0, 0};
@@ -275,10 +327,129 @@ static inline RtHit hard_trace(const hard_ctx *c, hard_backend b, RtRay ray)
     return rt_miss_hit();
 }
 
+/* ----------------------------------------------------------------------------- batches */
+typedef struct hard_batch {
+    RtRay *rays;
+    size_t n, cap;
+    RtHit *hit[HARD_BACKENDS];       /* closest hits; Embree: a miss where it does not accept the ray */
+    uint8_t *occluded[HARD_BACKENDS]; /* any-hit answers of ours (CPU and GL) */
+    uint8_t *differ[HARD_BACKENDS];   /* GL rows: 1 where closest or any hit differs from the CPU's */
+    double gl_ms;
+} hard_batch;
+
+static inline size_t hard_batch_add(hard_batch *bt, RtRay r)
+{
+    if (bt->n == bt->cap) {
+        bt->cap = bt->cap ? 2 * bt->cap : 1024;
+        bt->rays = realloc(bt->rays, bt->cap * sizeof *bt->rays);
+        REQUIRE(bt->rays, "out of memory");
+    }
+    bt->rays[bt->n] = r;
+    return bt->n++;
+}
+
+static inline void hard_batch_free(hard_batch *bt)
+{
+    free(bt->rays);
+    for (int b = 0; b < HARD_BACKENDS; ++b) {
+        free(bt->hit[b]);
+        free(bt->occluded[b]);
+        free(bt->differ[b]);
+    }
+    memset(bt, 0, sizeof *bt);
+}
+
+static inline int hard_same_hit(RtHit a, RtHit b)
+{
+    return rt_as_uint(a.t) == rt_as_uint(b.t) && rt_as_uint(a.u) == rt_as_uint(b.u) &&
+           rt_as_uint(a.v) == rt_as_uint(b.v) && a.prim == b.prim && a.inst == b.inst;
+}
+
+/* Answers every ray of the batch on every backend of this build; GL in one call per tree and
+ * query kind, on the executable's one context. 'what' names the case in messages. */
+static inline void hard_batch_run(const hard_ctx *c, hard_batch *bt, const char *what)
+{
+    const size_t n = bt->n, m = n ? n : 1;
+    for (int b = 0; b < HARD_BACKENDS; ++b) {
+        free(bt->hit[b]);
+        free(bt->occluded[b]);
+        free(bt->differ[b]);
+        bt->hit[b] = malloc(m * sizeof(RtHit));
+        bt->occluded[b] = calloc(m, 1);
+        bt->differ[b] = calloc(m, 1);
+        REQUIRE(bt->hit[b] && bt->occluded[b] && bt->differ[b], "out of memory");
+    }
+    for (size_t i = 0; i < n; ++i)
+        for (int b = 0; b < HARD_BACKENDS; ++b) {
+            if (!hard_have((hard_backend)b) || hard_is_gl(b))
+                continue;
+            bt->hit[b][i] = hard_accepts((hard_backend)b, bt->rays[i]) ? hard_trace(c, (hard_backend)b, bt->rays[i])
+                                                                         : rt_miss_hit();
+            if (b != HARD_EMBREE) {
+                RtTraceStats st = {0, 0, 0};
+                bt->occluded[b][i] = rt_trace_any(&c->kd[hard_tree(b)], bt->rays[i], &st);
+            }
+        }
+#ifdef RT_HAVE_GL
+    RtHit *any = malloc(m * sizeof *any);
+    REQUIRE(any, "out of memory");
+    for (int b = HARD_GL; b <= HARD_GL_FLAT; ++b) {
+        const int f = hard_tree(b), cpu = f ? HARD_CPU_FLAT : HARD_CPU;
+        double t0 = hard_now_ms();
+        REQUIRE(rt_gl_trace_rays(hard_gl(), c->accel[f], bt->rays, n, 0, bt->hit[b], NULL, NULL) == RT_OK,
+                "%s: GL closest hits (%s): %s", what, hard_backend_names[b], rt_last_error());
+        REQUIRE(rt_gl_trace_rays(hard_gl(), c->accel[f], bt->rays, n, 1, any, NULL, NULL) == RT_OK,
+                "%s: GL any hits (%s): %s", what, hard_backend_names[b], rt_last_error());
+        double ms = hard_now_ms() - t0;
+        bt->gl_ms += ms;
+        hard_gl_ms += ms;
+        hard_gl_calls += 2;
+        size_t listed = 0;
+        for (size_t i = 0; i < n; ++i) {
+            RtHit g = bt->hit[b][i], h = bt->hit[cpu][i];
+            bt->occluded[b][i] = any[i].t == 0.0f;
+            bt->differ[b][i] = !hard_same_hit(g, h) || bt->occluded[b][i] != bt->occluded[cpu][i];
+            if (bt->differ[b][i] && listed++ < 3) {
+                const RtRay *r = &bt->rays[i];
+                printf("  GL != CPU %s %s: o %a %a %a d %a %a %a [%a, %a]: GL (%u, %u) t %a u %a v %a occ %d, "
+                       "CPU (%u, %u) t %a u %a v %a occ %d\n",
+                       what, hard_backend_names[b], r->org.x, r->org.y, r->org.z, r->dir.x, r->dir.y, r->dir.z,
+                       r->tmin, r->tmax, g.inst, g.prim, g.t, g.u, g.v, bt->occluded[b][i], h.inst, h.prim, h.t,
+                       h.u, h.v, bt->occluded[cpu][i]);
+            }
+        }
+    }
+    free(any);
+#else
+    (void)what;
+#endif
+}
+
 /* ----------------------------------------------------------------------------- the tally */
 typedef struct hard_tally {
     uint64_t rays, misses, self_hits, mismatches, extra; /* extra: a case-specific count */
+    uint64_t differ; /* GL rows: rays whose answers differ from the CPU's in any bit */
 } hard_tally;
+
+static inline void hard_sum(hard_tally *dst, const hard_tally *src)
+{
+    for (int b = 0; b < HARD_BACKENDS; ++b) {
+        dst[b].rays += src[b].rays;
+        dst[b].misses += src[b].misses;
+        dst[b].self_hits += src[b].self_hits;
+        dst[b].mismatches += src[b].mismatches;
+        dst[b].extra += src[b].extra;
+        dst[b].differ += src[b].differ;
+    }
+}
+
+/* Adds ray i's GL-vs-CPU differences to the tally's GL rows. */
+static inline void hard_count_differ(const hard_batch *bt, size_t i, hard_tally *t)
+{
+    for (int b = HARD_GL; b <= HARD_GL_FLAT; ++b)
+        if (hard_have((hard_backend)b))
+            t[b].differ += bt->differ[b][i];
+}
 
 static inline void hard_print(const char *test, const char *cas, const hard_tally t[HARD_BACKENDS],
                               const char *extra_name)
@@ -291,6 +462,8 @@ static inline void hard_print(const char *test, const char *cas, const hard_tall
                (unsigned long long)t[b].self_hits, (unsigned long long)t[b].mismatches);
         if (extra_name)
             printf("  %s %llu", extra_name, (unsigned long long)t[b].extra);
+        if (hard_is_gl(b))
+            printf("  gl-vs-cpu-differing %llu", (unsigned long long)t[b].differ);
         printf("\n");
     }
 }

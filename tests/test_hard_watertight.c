@@ -8,7 +8,9 @@
  * at vertices (the world-space vertex minus the origin), at edge midpoints and random edge points,
  * and axis-parallel rays. Every ray must hit (a miss is a leak); the hit's t is compared to the
  * float64 reference (a mismatch: |t - t_ref| beyond 1e-5 of the scale, away from grazing angles).
- * Ours (two-level and flat) must have zero misses; Embree robust's count is reported beside.
+ * The any-hit query must report every such ray occluded (a free ray counts as a miss too).
+ * Ours (two-level and flat, CPU and GL) must have zero misses, GL must answer every ray exactly
+ * as the CPU does; Embree robust's count is reported beside.
  *
  * Then the same subdivided cube split into six instances, one per face, each face stored once in
  * a canonical frame and placed by its own transform: shared edges now come from different float
@@ -225,9 +227,9 @@ static void run_shape(const char *name, const rt_scene *s, inside_fn inside, har
     const rt_instance *in0 = &s->instances[0];
     const rt_mesh *m = &s->meshes[in0->mesh];
     static const char *kinds[] = {"random dir", "at vertex", "at edge midpoint", "at edge point", "axis-parallel"};
-    for (int kind = 0; kind < 5; ++kind) {
-        hard_tally t[HARD_BACKENDS];
-        memset(t, 0, sizeof t);
+    /* every kind's rays in one batch (one GL call per tree and query): kind = index / RAYS_PER_KIND */
+    hard_batch bt = {0};
+    for (int kind = 0; kind < 5; ++kind)
         for (int r = 0; r < RAYS_PER_KIND; ++r) {
             double po[3], o[3], d[3];
             inside(NULL, po);
@@ -256,21 +258,31 @@ static void run_shape(const char *name, const rt_scene *s, inside_fn inside, har
                 for (int k = 0; k < 3; ++k)
                     d[k] = w[k] - (double)(float)o[k];
             }
-            RtRay ray = hard_ray(o, d, 0.0f, INFINITY);
+            hard_batch_add(&bt, hard_ray(o, d, 0.0f, INFINITY));
+        }
+    hard_batch_run(&c, &bt, name);
+    for (int kind = 0; kind < 5; ++kind) {
+        hard_tally t[HARD_BACKENDS];
+        memset(t, 0, sizeof t);
+        for (size_t i = (size_t)kind * RAYS_PER_KIND; i < (size_t)(kind + 1) * RAYS_PER_KIND; ++i) {
+            RtRay ray = bt.rays[i];
             hard_ref ref = hard_reference(s, ray, RT_INVALID_ID, RT_INVALID_ID);
             double dl = sqrt((double)ray.dir.x * ray.dir.x + (double)ray.dir.y * ray.dir.y + (double)ray.dir.z * ray.dir.z);
             double ol = fabs(ray.org.x) + fabs(ray.org.y) + fabs(ray.org.z);
+            hard_count_differ(&bt, i, t);
             for (int b = 0; b < HARD_BACKENDS; ++b) {
                 if (!hard_have((hard_backend)b))
                     continue;
-                RtHit h = hard_trace(&c, (hard_backend)b, ray);
+                RtHit h = bt.hit[b][i];
                 t[b].rays++;
-                if (h.prim == RT_INVALID_ID) {
+                /* from inside a closed mesh every ray is occluded too: a free any-hit ray leaks */
+                if (h.prim == RT_INVALID_ID || (hard_ours(b) && !bt.occluded[b][i])) {
                     t[b].misses++;
                     if (b != HARD_EMBREE && t[b].misses <= 3)
-                        printf("  LEAK %s %s %s: o %a %a %a d %a %a %a (ref t %.9g prim %u)\n", name, kinds[kind],
-                               hard_backend_names[b], ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y,
-                               ray.dir.z, ref.t, ref.prim);
+                        printf("  LEAK %s %s %s: o %a %a %a d %a %a %a (ref t %.9g prim %u; closest prim %u, "
+                               "occluded %d)\n",
+                               name, kinds[kind], hard_backend_names[b], ray.org.x, ray.org.y, ray.org.z, ray.dir.x,
+                               ray.dir.y, ray.dir.z, ref.t, ref.prim, h.prim, bt.occluded[b][i]);
                     continue;
                 }
                 double tol = 1e-5 * (1.0 + ol + ref.t * dl) / dl;
@@ -286,19 +298,16 @@ static void run_shape(const char *name, const rt_scene *s, inside_fn inside, har
                                h.u, h.v);
                 }
             }
-            CHECK(ref.t < INFINITY, "%s: the reference misses from inside (o %g %g %g)", name, o[0], o[1], o[2]);
+            CHECK(ref.t < INFINITY, "%s: the reference misses from inside (o %g %g %g)", name, ray.org.x, ray.org.y,
+                  ray.org.z);
         }
         char cas[64];
         snprintf(cas, sizeof cas, "%s, %s", name, kinds[kind]);
         hard_print("watertight", cas, t, "edge-grazes");
-        for (int b = 0; b < HARD_BACKENDS; ++b) {
-            tally[b].rays += t[b].rays;
-            tally[b].misses += t[b].misses;
-            tally[b].mismatches += t[b].mismatches;
-            tally[b].extra += t[b].extra;
-        }
+        hard_sum(tally, t);
         *total_rays += RAYS_PER_KIND;
     }
+    hard_batch_free(&bt);
     hard_ctx_free(&c);
 }
 
@@ -345,6 +354,7 @@ static void split_cube(int n, hard_tally t[HARD_BACKENDS])
     hard_ctx c;
     hard_ctx_init(&c, s, RT_BUILDER_BINNED);
     memset(t, 0, sizeof(hard_tally) * HARD_BACKENDS);
+    hard_batch bt = {0};
     for (int r = 0; r < 4 * RAYS_PER_KIND; ++r) {
         double po[3], o[3], d[3], w[3];
         inside_cube(NULL, po);
@@ -361,15 +371,19 @@ static void split_cube(int n, hard_tally t[HARD_BACKENDS])
         } else {
             hard_unit(d);
         }
-        RtRay ray = hard_ray(o, d, 0.0f, INFINITY);
+        hard_batch_add(&bt, hard_ray(o, d, 0.0f, INFINITY));
+    }
+    hard_batch_run(&c, &bt, "split cube");
+    for (size_t i = 0; i < bt.n; ++i) {
+        hard_count_differ(&bt, i, t);
         for (int b = 0; b < HARD_BACKENDS; ++b) {
             if (!hard_have((hard_backend)b))
                 continue;
-            RtHit h = hard_trace(&c, (hard_backend)b, ray);
             t[b].rays++;
-            t[b].misses += h.prim == RT_INVALID_ID;
+            t[b].misses += bt.hit[b][i].prim == RT_INVALID_ID || (hard_ours(b) && !bt.occluded[b][i]);
         }
     }
+    hard_batch_free(&bt);
     hard_print("watertight", "cube split over 6 instances (leaks)", t, NULL);
     for (int b = 0; b < HARD_BACKENDS; ++b)
         if (hard_have((hard_backend)b))
@@ -420,10 +434,17 @@ int main(void)
     CHECK(all[HARD_CPU_FLAT].misses == 0, "%llu rays escaped the flat traversal",
           (unsigned long long)all[HARD_CPU_FLAT].misses);
     CHECK(all[HARD_CPU].mismatches == 0 && all[HARD_CPU_FLAT].mismatches == 0, "t disagrees with float64");
+    CHECK(all[HARD_GL].misses == 0 && all[HARD_GL_FLAT].misses == 0, "%llu / %llu rays escaped on GL (two-level / flat)",
+          (unsigned long long)all[HARD_GL].misses, (unsigned long long)all[HARD_GL_FLAT].misses);
+    CHECK(all[HARD_GL].mismatches == 0 && all[HARD_GL_FLAT].mismatches == 0, "GL: t disagrees with float64");
+    CHECK(all[HARD_GL].differ == 0 && all[HARD_GL_FLAT].differ == 0,
+          "GL and CPU differ on %llu / %llu rays (two-level / flat)", (unsigned long long)all[HARD_GL].differ,
+          (unsigned long long)all[HARD_GL_FLAT].differ);
 
     hard_tally split[HARD_BACKENDS];
     split_cube(6, split);
     CHECK(split[HARD_CPU].rays > 0, "split cube ran");
+    CHECK(split[HARD_GL].differ == 0 && split[HARD_GL_FLAT].differ == 0, "split cube: GL and CPU differ");
     printf("test_hard_watertight: %.0f ms\n", hard_now_ms() - t0);
-    return rt_test_finish("test_hard_watertight");
+    return hard_finish("test_hard_watertight");
 }
