@@ -393,7 +393,7 @@ static inline void hard_batch_run(const hard_ctx *c, hard_batch *bt, const char 
 #ifdef RT_HAVE_GL
     RtHit *any = malloc(m * sizeof *any);
     REQUIRE(any, "out of memory");
-    for (int b = HARD_GL; b <= HARD_GL_FLAT; ++b) {
+    for (int b = HARD_GL; b <= HARD_GL_FLAT && n; ++b) { /* n = 0: nothing to compile a shader for */
         const int f = hard_tree(b), cpu = f ? HARD_CPU_FLAT : HARD_CPU;
         double t0 = hard_now_ms();
         REQUIRE(rt_gl_trace_rays(hard_gl(), c->accel[f], bt->rays, n, 0, bt->hit[b], NULL, NULL) == RT_OK,

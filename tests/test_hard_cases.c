@@ -15,7 +15,9 @@
  *     needles (1 x 1e-6) and slivers (angles of 1e-5 rad) agree with float64 away from edges.
  * (6) coplanar overlapping triangles (several prims of one mesh, several instances with the same
  *     transform): of hits at equal t the lowest (inst, prim) wins (traverse.h's documented
- *     tie-break), two-level and flat, checked against every candidate's own float t. */
+ *     tie-break), two-level and flat, checked against every candidate's own float t.
+ * Each case's rays run as one batch on every backend (rt_hard.h: CPU and GL, two-level and flat,
+ * closest and any hit; Embree robust beside); GL must equal the CPU bit for bit on every ray. */
 #include "rt_hard.h"
 #include "core/kernels/intersect.h"
 
@@ -72,22 +74,30 @@ static rt_scene *scene_one(const char *name, const soup *g, const double xf[12])
 
 static const double k_identity[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
 
-/* Trace one ray on every backend, tally against the reference. Returns the CPU hit. */
-static RtHit judge(const hard_ctx *c, RtRay ray, double world_scale, hard_tally t[HARD_BACKENDS], int verbose,
-                   const char *cas)
+/* Tally ray i of a batch (answered on every backend: hard_batch_run) against the reference.
+ * Ours' any-hit answer must agree with its closest hit (occluded exactly when something is
+ * hit); a disagreement is a mismatch. */
+static void judge(const hard_ctx *c, const hard_batch *bt, size_t i, double world_scale, hard_tally t[HARD_BACKENDS],
+                  int verbose, const char *cas)
 {
+    const RtRay ray = bt->rays[i];
     hard_ref ref = hard_reference(c->scene, ray, RT_INVALID_ID, RT_INVALID_ID);
     double dl = sqrt((double)ray.dir.x * ray.dir.x + (double)ray.dir.y * ray.dir.y + (double)ray.dir.z * ray.dir.z);
     double ol = fabs(ray.org.x) + fabs(ray.org.y) + fabs(ray.org.z);
     double tol = (1e-5 * (world_scale + ref.t * dl) + 1e-6 * ol) / dl;
-    RtHit cpu = rt_miss_hit();
+    hard_count_differ(bt, i, t);
     for (int b = 0; b < HARD_BACKENDS; ++b) {
         if (!hard_have((hard_backend)b) || !hard_accepts((hard_backend)b, ray))
             continue;
-        RtHit h = hard_trace(c, (hard_backend)b, ray);
-        if (b == HARD_CPU)
-            cpu = h;
+        RtHit h = bt->hit[b][i];
         t[b].rays++;
+        if (hard_ours(b) && bt->occluded[b][i] != (h.prim != RT_INVALID_ID)) {
+            t[b].mismatches++;
+            if (verbose && t[b].misses + t[b].mismatches <= 3)
+                printf("  ANY-HIT %s %s: occluded %d but closest (%u, %u) t %.9g\n", cas, hard_backend_names[b],
+                       bt->occluded[b][i], h.inst, h.prim, h.t);
+            continue;
+        }
         if (hard_agrees(h, &ref, tol))
             continue;
         if (hard_graze(c->scene, ray, h, &ref, tol) || hard_defensible(c->scene, ray, h, &ref) ||
@@ -104,19 +114,19 @@ static RtHit judge(const hard_ctx *c, RtRay ray, double world_scale, hard_tally 
                    hard_backend_names[b], ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tmin,
                    ray.tmax, h.t, h.prim, ref.t, ref.prim);
     }
-    return cpu;
 }
 
-static void sum_into(hard_tally *dst, const hard_tally *src)
+/* Ours (CPU and GL, both trees) with no misses and no mismatches in t. */
+static int ours_clean(const hard_tally t[HARD_BACKENDS])
 {
-    for (int b = 0; b < HARD_BACKENDS; ++b) {
-        dst[b].rays += src[b].rays;
-        dst[b].misses += src[b].misses;
-        dst[b].self_hits += src[b].self_hits;
-        dst[b].mismatches += src[b].mismatches;
-        dst[b].extra += src[b].extra;
-    }
+    int ok = 1;
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        if (hard_ours(b) && hard_have((hard_backend)b))
+            ok = ok && t[b].misses == 0 && t[b].mismatches == 0;
+    return ok;
 }
+
+static uint64_t gl_differ(const hard_tally t[HARD_BACKENDS]) { return t[HARD_GL].differ + t[HARD_GL_FLAT].differ; }
 
 /* ------------------------------------------------------------------- (3) axis-parallel */
 #define GRID 4
@@ -138,6 +148,11 @@ static void test_axis_parallel(void)
     memset(extreme, 0, sizeof extreme);
     memset(pinned, 0, sizeof pinned);
     static const float zeros[2] = {0.0f, -0.0f};
+    /* per generated ray its tally: 0 in range (verbose), 1 tmin = tmax = 0, 2 odd in range, 3 huge */
+    enum { AP_MAIN, AP_ZERO, AP_ODD, AP_HUGE };
+    hard_batch bt = {0};
+    uint8_t *cat = malloc(60000 * 6);
+    REQUIRE(cat, "out of memory");
     for (int r = 0; r < 60000; ++r) {
         /* origin: on a face plane (x = 3i or 3i+2 exactly), an edge (two such), or free */
         double o[3];
@@ -157,26 +172,12 @@ static void test_axis_parallel(void)
             d[(axis + 1) % 3] = (float)hard_range(-1, 1);
         RtRay ray = rt_make_ray(make_vec3((float)o[0], (float)o[1], (float)o[2]), make_vec3(d[0], d[1], d[2]), 0.0f,
                                 INFINITY);
-        RtHit h = judge(&c, ray, 10.0, in_range, 1, "axis-parallel");
-        /* tmin = tmax: at the hit's own t the same hit must come back; at 0 a ray from a face
-         * point may or may not see that face (closed interval, t rounded), never another one */
-        if (h.prim != RT_INVALID_ID) {
-            RtRay pin = ray;
-            pin.tmin = pin.tmax = h.t;
-            RtTraceStats st = {0, 0, 0};
-            RtHit h2 = rt_trace_closest(&c.kd[0], pin, &st);
-            pinned[HARD_CPU].rays++;
-            if (h2.prim != h.prim || h2.t != h.t) {
-                pinned[HARD_CPU].mismatches++;
-                if (pinned[HARD_CPU].mismatches <= 3)
-                    printf("  PINNED o %a %a %a d %a %a %a: first (%u, %u) t %a; at tmin = tmax = t: (%u, %u) t %a\n",
-                           ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, h.inst, h.prim, h.t,
-                           h2.inst, h2.prim, h2.t);
-            }
-        }
+        cat[hard_batch_add(&bt, ray)] = AP_MAIN;
+        /* tmin = tmax = 0: a ray from a face point may or may not see that face (closed interval,
+         * t rounded), never another one */
         RtRay zero = ray;
         zero.tmax = 0.0f;
-        judge(&c, zero, 10.0, atzero, 0, "tmin = tmax = 0");
+        cat[hard_batch_add(&bt, zero)] = AP_ZERO;
         /* denormal and huge components on the zero axes */
         float odd[4] = {1e-40f, -1e-42f, 1e15f, 1e30f};
         for (int q = 0; q < 4; ++q) {
@@ -185,18 +186,67 @@ static void test_axis_parallel(void)
             *dx = odd[q];
             if (q >= 2) /* huge: the large component on a zero axis, the old one kept */
                 *dx = (hard_next() & 1) ? odd[q] : -odd[q];
-            judge(&c, x, 10.0, q < 2 ? in_range : extreme, 0, "odd components");
+            cat[hard_batch_add(&bt, x)] = q < 2 ? AP_ODD : AP_HUGE;
         }
     }
+    hard_batch_run(&c, &bt, "axis-parallel");
+    /* tmin = tmax at the hit's own t: the same hit must come back (a second batch, from the CPU's
+     * first answers, which GL's equal bit for bit or are counted as differing) */
+    hard_batch pin = {0};
+    for (size_t i = 0; i < bt.n; ++i) {
+        hard_tally *t = cat[i] == AP_ZERO ? atzero : cat[i] == AP_HUGE ? extreme : in_range;
+        judge(&c, &bt, i, 10.0, t, cat[i] == AP_MAIN, cat[i] == AP_ZERO ? "tmin = tmax = 0" : cat[i] == AP_MAIN ? "axis-parallel" : "odd components");
+        RtHit h = bt.hit[HARD_CPU][i];
+        if (cat[i] == AP_MAIN && h.prim != RT_INVALID_ID) {
+            RtRay r = bt.rays[i];
+            r.tmin = r.tmax = h.t;
+            hard_batch_add(&pin, r);
+        }
+    }
+    hard_batch_run(&c, &pin, "tmin = tmax at the hit's own t");
+    size_t next = 0;
+    for (size_t i = 0; i < bt.n; ++i) {
+        RtHit h = bt.hit[HARD_CPU][i];
+        if (cat[i] != AP_MAIN || h.prim == RT_INVALID_ID)
+            continue;
+        size_t j = next++;
+        hard_count_differ(&pin, j, pinned);
+        for (int b = 0; b < HARD_BACKENDS; ++b) {
+            /* two-level only: the flat tree's world-space triangle copies have t values of their own */
+            if (!hard_ours(b) || hard_tree(b) || !hard_have((hard_backend)b))
+                continue;
+            RtHit h2 = pin.hit[b][j];
+            pinned[b].rays++;
+            if (h2.prim != h.prim || h2.t != h.t || !pin.occluded[b][j]) {
+                pinned[b].mismatches++;
+                if (pinned[b].mismatches <= 3)
+                    printf("  PINNED %s o %a %a %a d %a %a %a: first (%u, %u) t %a; at tmin = tmax = t: (%u, %u) t %a, "
+                           "occluded %d\n",
+                           hard_backend_names[b], pin.rays[j].org.x, pin.rays[j].org.y, pin.rays[j].org.z,
+                           pin.rays[j].dir.x, pin.rays[j].dir.y, pin.rays[j].dir.z, h.inst, h.prim, h.t, h2.inst,
+                           h2.prim, h2.t, pin.occluded[b][j]);
+            }
+        }
+    }
+    hard_batch_free(&pin);
+    hard_batch_free(&bt);
+    free(cat);
     hard_print("axis-parallel", "+-0 dirs, face/edge origins, denormal", in_range, "defensible");
     hard_print("axis-parallel", "tmin = tmax at the hit's own t", pinned, NULL);
     hard_print("axis-parallel", "tmin = tmax = 0", atzero, "defensible");
     hard_print("axis-parallel", "huge components 1e15, 1e30", extreme, "defensible");
-    CHECK(in_range[HARD_CPU].misses == 0 && in_range[HARD_CPU].mismatches == 0, "axis-parallel: ours disagrees");
-    CHECK(in_range[HARD_CPU_FLAT].misses == 0 && in_range[HARD_CPU_FLAT].mismatches == 0, "axis-parallel flat");
-    CHECK(pinned[HARD_CPU].mismatches == 0, "tmin = tmax at the hit's t did not return the same hit");
-    CHECK(atzero[HARD_CPU].mismatches == 0 && atzero[HARD_CPU_FLAT].mismatches == 0, "tmin = tmax = 0: a wrong hit");
-    CHECK(extreme[HARD_CPU].mismatches == 0, "huge components gave a wrong hit (a miss is allowed out of range)");
+    CHECK(ours_clean(in_range), "axis-parallel: ours (CPU or GL, two-level or flat) disagrees with float64");
+    CHECK(pinned[HARD_CPU].mismatches == 0 && pinned[HARD_GL].mismatches == 0,
+          "tmin = tmax at the hit's t did not return the same hit");
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        if (hard_ours(b)) {
+            CHECK(atzero[b].mismatches == 0, "tmin = tmax = 0: a wrong hit (%s)", hard_backend_names[b]);
+            CHECK(extreme[b].mismatches == 0, "huge components gave a wrong hit on %s (a miss is allowed out of range)",
+                  hard_backend_names[b]);
+        }
+    CHECK(gl_differ(in_range) + gl_differ(atzero) + gl_differ(extreme) + gl_differ(pinned) == 0,
+          "axis-parallel: GL and CPU differ on %llu rays",
+          (unsigned long long)(gl_differ(in_range) + gl_differ(atzero) + gl_differ(extreme) + gl_differ(pinned)));
     hard_ctx_free(&c);
     rt_scene_release(s);
     soup_free(&g);
@@ -239,6 +289,7 @@ static void test_far(void)
             hard_ctx_init(&c, s, RT_BUILDER_BINNED);
             hard_tally t[HARD_BACKENDS];
             memset(t, 0, sizeof t);
+            hard_batch bt = {0};
             for (int r = 0; r < 8000; ++r) {
                 double o[3], d[3];
                 for (int k = 0; k < 3; ++k)
@@ -247,18 +298,22 @@ static void test_far(void)
                 if (r % 4 == 0) /* at a box corner */
                     for (int k = 0; k < 3; ++k)
                         d[k] = (double)g.pos[3 * (hard_next() % g.nv) + k] + xf[4 * k + 3] - (double)(float)o[k];
-                judge(&c, hard_ray(o, d, 0.0f, INFINITY), off, t, 1, name);
+                hard_batch_add(&bt, hard_ray(o, d, 0.0f, INFINITY));
             }
+            hard_batch_run(&c, &bt, name);
+            for (size_t i = 0; i < bt.n; ++i)
+                judge(&c, &bt, i, off, t, 1, name);
+            hard_batch_free(&bt);
             hard_print("far", name, t, "defensible");
-            sum_into(total, t);
+            hard_sum(total, t);
             hard_ctx_free(&c);
             rt_scene_release(s);
             soup_free(&g);
         }
     }
     hard_print("far", "TOTAL 1e3..1e7", total, "defensible");
-    CHECK(total[HARD_CPU].misses == 0 && total[HARD_CPU_FLAT].misses == 0, "far: ours lost hits (leaks)");
-    CHECK(total[HARD_CPU].mismatches == 0 && total[HARD_CPU_FLAT].mismatches == 0, "far: ours disagrees with float64");
+    CHECK(ours_clean(total), "far: ours (CPU or GL, two-level or flat) lost hits or disagrees with float64");
+    CHECK(gl_differ(total) == 0, "far: GL and CPU differ on %llu rays", (unsigned long long)gl_differ(total));
 }
 
 /* ------------------------------------------------------------------- (5) degenerates */
@@ -313,6 +368,7 @@ static void test_degenerate(void)
     uint64_t degenerate_hits[HARD_BACKENDS] = {0}, lost_inside[HARD_BACKENDS] = {0};
     double worst_t[HARD_BACKENDS] = {0};
     CHECK(c.accel[0]->dropped_tris == nd, "accel dropped %u of %u zero-area triangles", c.accel[0]->dropped_tris, nd);
+    hard_batch bt = {0};
     for (int r = 0; r < 60000; ++r) {
         /* aim at a random point of a random triangle (degenerate ones too: at their vertices) */
         uint32_t tri = (uint32_t)(hard_next() % g.nt);
@@ -329,8 +385,12 @@ static void test_degenerate(void)
             o[k] = w[k] - 3.0 * d[k];
         for (int k = 0; k < 3; ++k)
             d[k] = w[k] - (double)(float)o[k];
-        RtRay ray = hard_ray(o, d, 0.0f, INFINITY);
-        judge(&c, ray, 3.0, t, 0, "degenerate/needle/sliver");
+        hard_batch_add(&bt, hard_ray(o, d, 0.0f, INFINITY));
+    }
+    hard_batch_run(&c, &bt, "degenerate/needle/sliver");
+    for (size_t i = 0; i < bt.n; ++i) {
+        const RtRay ray = bt.rays[i];
+        judge(&c, &bt, i, 3.0, t, 0, "degenerate/needle/sliver");
         hard_ref ref = hard_reference(s, ray, RT_INVALID_ID, RT_INVALID_ID);
         /* the reference hit's distance to its triangle's edges, in bands projected onto the
          * plane: a ray error of one band (the float ray itself, its float move into object space)
@@ -347,7 +407,7 @@ static void test_degenerate(void)
         }
         for (int b = 0; b < HARD_BACKENDS; ++b)
             if (hard_have((hard_backend)b)) {
-                RtHit h = hard_trace(&c, (hard_backend)b, ray);
+                RtHit h = bt.hit[b][i];
                 degenerate_hits[b] += h.prim < nd;
                 if (interior > 8.0 && (h.prim == RT_INVALID_ID || (h.prim != ref.prim && (double)h.t > ref.t))) {
                     lost_inside[b]++;
@@ -362,6 +422,7 @@ static void test_degenerate(void)
                 }
             }
     }
+    hard_batch_free(&bt);
     hard_print("degenerate", "zero-area, needles, slivers", t, "defensible");
     for (int b = 0; b < HARD_BACKENDS; ++b)
         if (hard_have((hard_backend)b))
@@ -369,10 +430,14 @@ static void test_degenerate(void)
                    "worst relative t error on the right triangle %.3g\n",
                    hard_backend_names[b], (unsigned long long)degenerate_hits[b], (unsigned long long)lost_inside[b],
                    worst_t[b]);
-    CHECK(degenerate_hits[HARD_CPU] == 0 && degenerate_hits[HARD_CPU_FLAT] == 0, "a zero-area triangle was hit");
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        if (hard_ours(b) && hard_have((hard_backend)b)) {
+            CHECK(degenerate_hits[b] == 0, "a zero-area triangle was hit (%s)", hard_backend_names[b]);
+            CHECK(lost_inside[b] == 0, "needles/slivers: hits well inside lost (%s)", hard_backend_names[b]);
+        }
+    CHECK(gl_differ(t) == 0, "degenerates: GL and CPU differ on %llu rays", (unsigned long long)gl_differ(t));
     /* t on a needle is ill-conditioned (T / det with det ~ its area): the mismatches above are
      * reported; what must hold is that no hit well inside (8 float bands from every edge) is lost */
-    CHECK(lost_inside[HARD_CPU] == 0 && lost_inside[HARD_CPU_FLAT] == 0, "needles/slivers: hits well inside lost");
     hard_ctx_free(&c);
     rt_scene_release(s);
     soup_free(&g);
@@ -438,6 +503,7 @@ static void test_coplanar(void)
     hard_tally t[HARD_BACKENDS];
     memset(t, 0, sizeof t);
     uint64_t ties = 0, lowest_overall[HARD_BACKENDS] = {0}, violations[HARD_BACKENDS] = {0};
+    hard_batch bt = {0};
     for (int r = 0; r < 40000; ++r) {
         double o[3], d[3];
         int which = r % 3;
@@ -456,41 +522,54 @@ static void test_coplanar(void)
             for (int k = 0; k < 3; ++k)
                 d[k] = w[k] - (double)(float)o[k];
         }
-        RtRay ray = hard_ray(o, d, 0.0f, INFINITY);
-        judge(&c, ray, 10.0, t, 0, "coplanar");
+        hard_batch_add(&bt, hard_ray(o, d, 0.0f, INFINITY));
+    }
+    hard_batch_run(&c, &bt, "coplanar");
+    for (size_t i = 0; i < bt.n; ++i) {
+        const RtRay ray = bt.rays[i];
+        judge(&c, &bt, i, 10.0, t, 0, "coplanar");
         for (int f = 0; f < 2; ++f) {
             uint32_t ei, ep;
             float et;
             expected_winner(&c, f, ray, &ei, &ep, &et);
-            RtHit h = hard_trace(&c, f ? HARD_CPU_FLAT : HARD_CPU, ray);
-            int b = f ? HARD_CPU_FLAT : HARD_CPU;
-            if (h.inst != ei || h.prim != ep || h.t != et) {
-                violations[b]++;
-                if (violations[b] <= 3)
-                    printf("  TIE-BREAK %s: o %a %a %a d %a %a %a got (%u, %u) t %a, rule says (%u, %u) t %a\n",
-                           hard_backend_names[b], ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z,
-                           h.inst, h.prim, h.t, ei, ep, et);
+            for (int b = 0; b < HARD_BACKENDS; ++b) { /* the rule holds for ours, CPU and GL alike */
+                if (!hard_ours(b) || hard_tree(b) != f || !hard_have((hard_backend)b))
+                    continue;
+                RtHit h = bt.hit[b][i];
+                if (h.inst != ei || h.prim != ep || h.t != et) {
+                    violations[b]++;
+                    if (violations[b] <= 3)
+                        printf("  TIE-BREAK %s: o %a %a %a d %a %a %a got (%u, %u) t %a, rule says (%u, %u) t %a\n",
+                               hard_backend_names[b], ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z,
+                               h.inst, h.prim, h.t, ei, ep, et);
+                }
             }
             ties += f == 0 && ei != RT_INVALID_ID;
         }
         hard_ref ref = hard_reference(s, ray, RT_INVALID_ID, RT_INVALID_ID);
         for (int b = 0; b < HARD_BACKENDS; ++b)
             if (hard_have((hard_backend)b)) {
-                RtHit h = hard_trace(&c, (hard_backend)b, ray);
+                RtHit h = bt.hit[b][i];
                 lowest_overall[b] += h.inst == ref.inst && h.prim == ref.prim;
             }
     }
+    hard_batch_free(&bt);
     hard_print("coplanar", "overlapping triangles", t, "defensible");
-    for (int b = 0; b < 2; ++b)
-        printf("coplanar | %-13s tie-rule violations %llu of %llu rays (%llu with a hit)\n", hard_backend_names[b],
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        if (hard_ours(b) && hard_have((hard_backend)b))
+            printf("coplanar | %-13s tie-rule violations %llu of %llu rays (%llu with a hit)\n", hard_backend_names[b],
                (unsigned long long)violations[b], (unsigned long long)t[b].rays, (unsigned long long)ties);
     for (int b = 0; b < HARD_BACKENDS; ++b)
         if (hard_have((hard_backend)b))
             printf("coplanar | %-13s picks the float64 lowest (inst, prim) on %llu of %llu rays\n",
                    hard_backend_names[b], (unsigned long long)lowest_overall[b], (unsigned long long)t[b].rays);
     CHECK(ties > 0, "no coplanar hits generated");
-    CHECK(violations[HARD_CPU] == 0 && violations[HARD_CPU_FLAT] == 0, "the lowest-(inst, prim) tie-break was violated");
-    CHECK(t[HARD_CPU].misses == 0 && t[HARD_CPU_FLAT].misses == 0, "coplanar: lost hits");
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        if (hard_ours(b) && hard_have((hard_backend)b)) {
+            CHECK(violations[b] == 0, "the lowest-(inst, prim) tie-break was violated (%s)", hard_backend_names[b]);
+            CHECK(t[b].misses == 0, "coplanar: lost hits (%s)", hard_backend_names[b]);
+        }
+    CHECK(gl_differ(t) == 0, "coplanar: GL and CPU differ on %llu rays", (unsigned long long)gl_differ(t));
     hard_ctx_free(&c);
     rt_scene_release(s);
     soup_free(&g);
@@ -504,5 +583,5 @@ int main(void)
     test_degenerate();
     test_coplanar();
     printf("test_hard_cases: %.0f ms\n", hard_now_ms() - t0);
-    return rt_test_finish("test_hard_cases");
+    return hard_finish("test_hard_cases");
 }

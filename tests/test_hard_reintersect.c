@@ -14,7 +14,9 @@
  * Counted: self-hits of the plain closest-hit query on the spawned ray (the offset alone), of
  * rt_trace_spawned (offset + skipping the (inst, prim) just left), and lost hits: the float64
  * reference (the left triangle excluded) hits a companion and ours misses it or hits something
- * farther (beyond 1e-5 of the world's magnitude). Primaries that do not land on their base (a
+ * farther (beyond 1e-5 of the world's magnitude). The spawned rays run on every backend in one
+ * batch; GL's skip is rt_trace_spawned's two closest-hit queries, the second batched, and both
+ * GL rows must equal the CPU's bit for bit. Primaries that do not land on their base (a
  * cluster below the float resolution of its instance's world position) are counted, not used. */
 #include "rt_hard.h"
 #if __has_include("core/kernels/spawn.h")
@@ -114,6 +116,8 @@ int main(void)
     memset(raw, 0, sizeof raw);
     memset(skip, 0, sizeof skip);
     uint64_t primary_missed = 0;
+    hard_batch bt = {0};
+    static uint32_t from[RAYS][3]; /* per spawned ray: the (inst, prim) it left, its cluster */
     for (int r = 0; r < RAYS; ++r) {
         uint32_t inst = (uint32_t)(hard_next() % 4), k = (uint32_t)(hard_next() % CLUSTERS), prim = 3 * k;
         const rt_instance *in = &s->instances[inst];
@@ -159,17 +163,62 @@ int main(void)
             hard_unit(d);
         } while (sgn * (d[0] * nw[0] + d[1] * nw[1] + d[2] * nw[2]) < 0.5);
         RtRay ray = rt_spawn_ray(P, err, ng, make_vec3((float)d[0], (float)d[1], (float)d[2]));
+        size_t i = hard_batch_add(&bt, ray);
+        REQUIRE(i < RAYS, "batch overflow");
+        from[i][0] = inst;
+        from[i][1] = prim;
+        from[i][2] = k;
+    }
+    hard_batch_run(&c, &bt, "spawned rays");
+    /* offset + skip: rt_trace_spawned on the CPU; on GL the same two closest-hit queries it makes
+     * (again from the next float after the left triangle's t), the second one batched */
+    RtHit *skipped[HARD_BACKENDS] = {0};
+    hard_batch again = {0};
+    size_t *again_of = malloc((bt.n ? bt.n : 1) * sizeof *again_of);
+    REQUIRE(again_of, "out of memory");
+    for (int b = 0; b < HARD_BACKENDS; ++b) {
+        skipped[b] = malloc((bt.n ? bt.n : 1) * sizeof(RtHit));
+        REQUIRE(skipped[b], "out of memory");
+        for (size_t i = 0; i < bt.n; ++i) {
+            if (b == HARD_CPU || b == HARD_CPU_FLAT) {
+                RtTraceStats st = {0, 0, 0};
+                skipped[b][i] = rt_trace_spawned(&c.kd[hard_tree(b)], bt.rays[i], from[i][0], from[i][1], &st);
+            } else {
+                skipped[b][i] = bt.hit[b][i];
+            }
+        }
+    }
+    for (int b = HARD_GL; b <= HARD_GL_FLAT; ++b) {
+        if (!hard_have((hard_backend)b))
+            continue;
+        hard_batch_free(&again);
+        for (size_t i = 0; i < bt.n; ++i)
+            if (bt.hit[b][i].inst == from[i][0] && bt.hit[b][i].prim == from[i][1]) {
+                RtRay r = bt.rays[i];
+                r.tmin = rt_next_float(bt.hit[b][i].t, true);
+                again_of[hard_batch_add(&again, r)] = i;
+            }
+        hard_batch_run(&c, &again, "spawned rays, again past the left triangle");
+        for (size_t j = 0; j < again.n; ++j)
+            skipped[b][again_of[j]] = again.hit[b][j];
+    }
+    hard_batch_free(&again);
+    free(again_of);
+    for (size_t i = 0; i < bt.n; ++i) {
+        const uint32_t inst = from[i][0], prim = from[i][1], k = from[i][2];
+        const RtRay ray = bt.rays[i];
         hard_ref ref = hard_reference(s, ray, inst, prim);
+        hard_count_differ(&bt, i, raw);
+        for (int b = HARD_GL; b <= HARD_GL_FLAT; ++b) /* skipping too: bit for bit the CPU's */
+            skip[b].differ += hard_have((hard_backend)b) && !hard_same_hit(skipped[b][i], skipped[hard_tree(b)][i]);
         for (int b = 0; b < HARD_BACKENDS; ++b) {
             if (!hard_have((hard_backend)b))
                 continue;
-            RtHit hr = hard_trace(&c, (hard_backend)b, ray);
+            RtHit hr = bt.hit[b][i];
             raw[b].rays++;
             raw[b].self_hits += hr.inst == inst && hr.prim == prim;
-            RtHit hs = hr;
+            RtHit hs = skipped[b][i];
             if (b != HARD_EMBREE) {
-                RtTraceStats st = {0, 0, 0};
-                hs = rt_trace_spawned(&c.kd[b == HARD_CPU_FLAT], ray, inst, prim, &st);
                 skip[b].rays++;
                 skip[b].self_hits += hs.inst == inst && hs.prim == prim;
             }
@@ -190,6 +239,9 @@ int main(void)
             }
         }
     }
+    for (int b = 0; b < HARD_BACKENDS; ++b)
+        free(skipped[b]);
+    hard_batch_free(&bt);
     hard_print("reintersect", "spawn offset only (closest hit)", raw, NULL);
     hard_print("reintersect", "offset + skip (inst, prim) left", skip, "defensible");
     printf("reintersect | primaries that missed their base triangle (not counted): %llu\n",
@@ -198,9 +250,17 @@ int main(void)
     CHECK(raw[HARD_CPU].self_hits == 0 && raw[HARD_CPU_FLAT].self_hits == 0, "self-hits with the spawn offset alone");
     CHECK(skip[HARD_CPU].self_hits == 0 && skip[HARD_CPU_FLAT].self_hits == 0, "self-hits after skipping");
     CHECK(skip[HARD_CPU].misses == 0 && skip[HARD_CPU_FLAT].misses == 0, "hits beyond the offset were lost");
+    CHECK(raw[HARD_GL].self_hits == 0 && raw[HARD_GL_FLAT].self_hits == 0, "GL: self-hits with the spawn offset alone");
+    CHECK(skip[HARD_GL].self_hits == 0 && skip[HARD_GL_FLAT].self_hits == 0, "GL: self-hits after skipping");
+    CHECK(skip[HARD_GL].misses == 0 && skip[HARD_GL_FLAT].misses == 0, "GL: hits beyond the offset were lost");
+    CHECK(raw[HARD_GL].differ == 0 && raw[HARD_GL_FLAT].differ == 0 && skip[HARD_GL].differ == 0 &&
+              skip[HARD_GL_FLAT].differ == 0,
+          "GL and CPU differ (closest/any: %llu, %llu; skipping: %llu, %llu)", (unsigned long long)raw[HARD_GL].differ,
+          (unsigned long long)raw[HARD_GL_FLAT].differ, (unsigned long long)skip[HARD_GL].differ,
+          (unsigned long long)skip[HARD_GL_FLAT].differ);
     hard_ctx_free(&c);
     rt_scene_release(s);
     printf("test_hard_reintersect: %.0f ms\n", hard_now_ms() - t0);
-    return rt_test_finish("test_hard_reintersect");
+    return hard_finish("test_hard_reintersect");
 }
 #endif
