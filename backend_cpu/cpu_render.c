@@ -77,13 +77,17 @@ void rt_cpu_images_free(rt_cpu_images *img)
     memset(img, 0, sizeof *img);
 }
 
-/* What every tile callback needs: the kernel data (pointing at this frame's images) and the
- * output image of the running pass. */
+/* A pass kernel that returns a float4 per pixel (all passes but the G-buffer). */
+typedef vec4 (*rt_vec4_kernel)(RT_KG kg, RtFrame f, uint x, uint y);
+
+/* What every tile callback needs: the kernel data (pointing at this frame's images), the output
+ * image of the running pass and, for float4 passes, its kernel. */
 typedef struct pass_ctx {
     const RtKernelData *kd;
     RtFrame frame;
     uint32_t out_width; /* row pitch of the pass's output, in pixels */
     void *out;
+    rt_vec4_kernel kernel;
     rt_progress *progress;
     const char *name;
 } pass_ctx;
@@ -97,40 +101,13 @@ static void tile_gbuffer(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32
             out[(size_t)y * c->out_width + x] = rt_gbuffer_pixel(c->kd, c->frame, x, y);
 }
 
-static void tile_indirect(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
+static void tile_vec4(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
 {
     pass_ctx *c = vc;
     vec4 *out = c->out;
     for (uint32_t y = y0; y < y1; ++y)
         for (uint32_t x = x0; x < x1; ++x)
-            out[(size_t)y * c->out_width + x] = rt_indirect_pixel(c->kd, c->frame, x, y);
-}
-
-static void tile_rows(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
-{
-    pass_ctx *c = vc;
-    vec4 *out = c->out;
-    for (uint32_t y = y0; y < y1; ++y)
-        for (uint32_t x = x0; x < x1; ++x)
-            out[(size_t)y * c->out_width + x] = rt_upsample_rows_pixel(c->kd, c->frame, x, y);
-}
-
-static void tile_cols(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
-{
-    pass_ctx *c = vc;
-    vec4 *out = c->out;
-    for (uint32_t y = y0; y < y1; ++y)
-        for (uint32_t x = x0; x < x1; ++x)
-            out[(size_t)y * c->out_width + x] = rt_upsample_cols_pixel(c->kd, c->frame, x, y);
-}
-
-static void tile_compose(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
-{
-    pass_ctx *c = vc;
-    vec4 *out = c->out;
-    for (uint32_t y = y0; y < y1; ++y)
-        for (uint32_t x = x0; x < x1; ++x)
-            out[(size_t)y * c->out_width + x] = rt_compose_pixel(c->kd, c->frame, x, y);
+            out[(size_t)y * c->out_width + x] = c->kernel(c->kd, c->frame, x, y);
 }
 
 static void on_progress(void *vc, uint64_t done, uint64_t total)
@@ -146,14 +123,16 @@ static double now_ms(void)
     return 1e3 * (double)ts.tv_sec + 1e-6 * (double)ts.tv_nsec;
 }
 
+/* Runs one pass over a w x h grid: the G-buffer when kernel is NULL, else a float4 kernel. */
 static double run_pass(rt_cpu_renderer *r, pass_ctx *c, rt_pass pass, uint32_t w, uint32_t h,
-                       rt_tile_fn fn, void *out)
+                       rt_vec4_kernel kernel, void *out)
 {
     double t0 = now_ms();
     c->name = rt_pass_names[pass];
     c->out = out;
     c->out_width = w;
-    rt_tile_pool_run(r->pool, w, h, r->tile, fn, c, on_progress, c);
+    c->kernel = kernel;
+    rt_tile_pool_run(r->pool, w, h, r->tile, kernel ? tile_vec4 : tile_gbuffer, c, on_progress, c);
     return now_ms() - t0;
 }
 
@@ -201,17 +180,17 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
 
     rt_progress prog;
     rt_progress_begin(&prog, r->progress);
-    pass_ctx c = {&k, *frame, 0, NULL, &prog, NULL};
+    pass_ctx c = {&k, *frame, 0, NULL, NULL, &prog, NULL};
     c.frame.tile_x0 = 0; /* the CPU passes absolute pixel coordinates */
     c.frame.tile_y0 = 0;
     double t0 = now_ms();
-    out->pass_ms[RT_PASS_GBUFFER] = run_pass(r, &c, RT_PASS_GBUFFER, w, h, tile_gbuffer, out->gbuf);
-    out->pass_ms[RT_PASS_INDIRECT] = run_pass(r, &c, RT_PASS_INDIRECT, lw, lh, tile_indirect, out->lowres);
+    out->pass_ms[RT_PASS_GBUFFER] = run_pass(r, &c, RT_PASS_GBUFFER, w, h, NULL, out->gbuf);
+    out->pass_ms[RT_PASS_INDIRECT] = run_pass(r, &c, RT_PASS_INDIRECT, lw, lh, rt_indirect_pixel, out->lowres);
     if (s == 2u) {
-        out->pass_ms[RT_PASS_ROWS] = run_pass(r, &c, RT_PASS_ROWS, w, lh, tile_rows, out->rows);
-        out->pass_ms[RT_PASS_COLS] = run_pass(r, &c, RT_PASS_COLS, w, h, tile_cols, out->upsampled);
+        out->pass_ms[RT_PASS_ROWS] = run_pass(r, &c, RT_PASS_ROWS, w, lh, rt_upsample_rows_pixel, out->rows);
+        out->pass_ms[RT_PASS_COLS] = run_pass(r, &c, RT_PASS_COLS, w, h, rt_upsample_cols_pixel, out->upsampled);
     }
-    out->pass_ms[RT_PASS_COMPOSE] = run_pass(r, &c, RT_PASS_COMPOSE, w, h, tile_compose, out->color);
+    out->pass_ms[RT_PASS_COMPOSE] = run_pass(r, &c, RT_PASS_COMPOSE, w, h, rt_compose_pixel, out->color);
     out->total_ms = now_ms() - t0;
     rt_progress_end(&prog);
     return RT_OK;
