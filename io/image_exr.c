@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 typedef struct exr_src {
@@ -138,6 +139,7 @@ rt_status rt_exr_write(const char *path, const rt_exr_image *img)
         free(tmp);
         return rt_fail(RT_ERR_RUNTIME, "%s: cannot create a temporary file beside it", path);
     }
+    fchmod(fd, 0644); /* mkstemp makes it 0600; the renamed file is an ordinary output */
     close(fd);
     rt_status st = write_exr(path, tmp, img);
     if (st == RT_OK && rename(tmp, path) != 0)
