@@ -108,6 +108,7 @@ static int find_gltf(const char *dir, name_list *out)
 
 /* ------------------------------------------------------------------------------------ rays */
 static uint64_t g_rng;
+static uint64_t g_salt;
 static uint64_t splitmix(void)
 {
     uint64_t z = (g_rng += 0x9E3779B97F4A7C15ull);
@@ -496,6 +497,8 @@ int main(void)
 {
     int threads = rt_cli_default_threads();
     rt_set_quiet(1);
+    const char *salt = getenv("RT_CROSSCHECK_SALT");
+    g_salt = salt ? strtoull(salt, NULL, 0) : 0;
     name_list must = {0}, optional = {0};
     list_add(&must, "builtin:cornell");
     name_list shared = {0};
@@ -537,7 +540,10 @@ int main(void)
                 rt_scene_release(s);
                 continue;
             }
-            g_rng = fnv(path);
+            /* seeded by the file name alone, so every checkout (CI clones elsewhere) casts the
+             * same rays; RT_CROSSCHECK_SALT picks another ray set for a wider search */
+            const char *base = strrchr(path, '/');
+            g_rng = fnv(base ? base + 1 : path) ^ g_salt;
             size_t n = make_rays(s, rays);
             trace_job j = {rays, {0}, emb, ours, ref, NULL};
             rt_parallel_for(n, 2048, threads, trace_ref, &j);
