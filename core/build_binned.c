@@ -80,9 +80,8 @@ rt_status rt_build_binned(const rt_build_input *in, const rt_build_desc *desc_in
     p.nodes = malloc((2 * (size_t)n - 1) * sizeof *p.nodes);
     uint32_t *code = malloc((size_t)n * sizeof *code);
     uint32_t *items = malloc((size_t)n * sizeof *items); /* node ids in Morton order */
-    uint32_t *first = malloc((size_t)n * sizeof *first); /* an item's first sorted primitive */
     uint32_t *tmp = malloc((size_t)n * sizeof *tmp);
-    rt_status st = p.nodes && code && items && first && tmp
+    rt_status st = p.nodes && code && items && tmp
                        ? rt_pairing_init(&p, cap)
                        : rt_fail(RT_ERR_RUNTIME, "bvh build: out of memory for %u primitives", n);
     if (st != RT_OK)
@@ -106,24 +105,24 @@ rt_status rt_build_binned(const rt_build_input *in, const rt_build_desc *desc_in
     }
     p.num_nodes = n;
     rt_radix_sort(code, items, tmp, n);
-    /* code by sorted position, so an item's key is code[first] >> (30 - bits) */
+    /* From here code[i] is item i's code: that of its first primitive in Morton order, so
+     * compacting code alongside items keeps each merged item's key. */
     for (uint32_t i = 0; i < n; ++i)
         tmp[i] = code[items[i]];
-    for (uint32_t i = 0; i < n; ++i) {
-        code[i] = tmp[i];
-        first[i] = i;
-    }
+    uint32_t *t = code;
+    code = tmp;
+    tmp = t;
 
     uint32_t m = n, bits = desc.bin_bits;
     for (;;) {
         uint32_t shift = RT_MORTON_BITS - bits, nm = 0;
         for (uint32_t g = 0; g < m;) {
-            uint32_t key = bits ? code[first[g]] >> shift : 0, e = g + 1;
-            while (e < m && e - g < cap && (bits ? code[first[e]] >> shift : 0) == key)
+            uint32_t key = bits ? code[g] >> shift : 0, e = g + 1;
+            while (e < m && e - g < cap && (bits ? code[e] >> shift : 0) == key)
                 ++e;
             uint32_t root = rt_pair_build(&p, items + g, e - g);
             items[nm] = root; /* nm <= g: writing behind the read position */
-            first[nm] = first[g];
+            code[nm] = code[g];
             ++nm;
             g = e;
         }
@@ -141,7 +140,6 @@ done:
     free(p.nodes);
     free(code);
     free(items);
-    free(first);
     free(tmp);
     return st;
 }

@@ -24,14 +24,15 @@ rt_status rt_rope_link(const rt_bvh *bvh, RtNode **nodes_out, uint32_t *num_out,
         return rt_fail(RT_ERR_RUNTIME, "rope link: %u nodes is not a binary tree the layout can hold", n);
     RtNode *out = malloc((size_t)n * sizeof *out);
     uint32_t *order = malloc((size_t)leaves * sizeof *order);
-    uint32_t *pre = malloc((size_t)n * sizeof *pre);   /* preorder position -> builder node */
+    /* Pending right children: at most depth + 1 entries are ever touched, so the n-sized
+     * allocation costs no page faults beyond the tree's depth. */
     uint32_t *stack = malloc((size_t)n * sizeof *stack);
-    uint32_t *size = malloc((size_t)n * sizeof *size); /* subtree size by builder node */
     rt_status st = RT_OK;
-    if (!out || !order || !pre || !stack || !size) {
+    if (!out || !order || !stack) {
         st = rt_fail(RT_ERR_RUNTIME, "rope link: out of memory for %u nodes", n);
         goto fail;
     }
+    /* Preorder pass: boxes, leaf ordinals; inner nodes get leaf = 0 and their skip below. */
     uint32_t sp = 0, np = 0, k = 0;
     stack[sp++] = bvh->root;
     while (sp) {
@@ -40,10 +41,19 @@ rt_status rt_rope_link(const rt_bvh *bvh, RtNode **nodes_out, uint32_t *num_out,
             st = rt_fail(RT_ERR_RUNTIME, "rope link: the tree has a cycle or shared node");
             goto fail;
         }
-        pre[np++] = id;
         const rt_bvh_node *b = &bvh->nodes[id];
-        if (b->child[0] < 0)
+        RtNode *r = &out[np++];
+        for (int a = 0; a < 3; ++a) {
+            r->bmin[a] = b->bmin[a];
+            r->bmax[a] = b->bmax[a];
+        }
+        if (b->child[0] < 0) {
+            order[k] = b->prim;
+            r->leaf = (k << RT_LEAF_COUNT_BITS) | 1u;
+            ++k;
             continue;
+        }
+        r->leaf = 0;
         if ((uint32_t)b->child[0] >= n || b->child[1] < 0 || (uint32_t)b->child[1] >= n) {
             st = rt_fail(RT_ERR_RUNTIME, "rope link: node %u has a bad child", id);
             goto fail;
@@ -55,30 +65,12 @@ rt_status rt_rope_link(const rt_bvh *bvh, RtNode **nodes_out, uint32_t *num_out,
         st = rt_fail(RT_ERR_RUNTIME, "rope link: %u of %u nodes reachable from the root", np, n);
         goto fail;
     }
-    /* Reverse preorder visits children before parents. */
-    for (uint32_t i = n; i-- > 0;) {
-        const rt_bvh_node *b = &bvh->nodes[pre[i]];
-        size[pre[i]] = b->child[0] < 0 ? 1 : 1 + size[b->child[0]] + size[b->child[1]];
-    }
-    for (uint32_t i = 0; i < n; ++i) {
-        const rt_bvh_node *b = &bvh->nodes[pre[i]];
-        RtNode *r = &out[i];
-        for (int a = 0; a < 3; ++a) {
-            r->bmin[a] = b->bmin[a];
-            r->bmax[a] = b->bmax[a];
-        }
-        r->skip = i + size[pre[i]];
-        if (b->child[0] < 0) {
-            order[k] = b->prim;
-            r->leaf = (k << RT_LEAF_COUNT_BITS) | 1u;
-            ++k;
-        } else {
-            r->leaf = 0;
-        }
-    }
-    free(pre);
+    /* Backwards over the preorder: an inner node's left child is the next node and its right
+     * child starts where the left subtree ends, so its subtree ends where the right one does;
+     * both lie after it and are done already. */
+    for (uint32_t i = n; i-- > 0;)
+        out[i].skip = out[i].leaf ? i + 1 : out[out[i + 1].skip].skip;
     free(stack);
-    free(size);
     *nodes_out = out;
     *num_out = n;
     *order_out = order;
@@ -86,8 +78,6 @@ rt_status rt_rope_link(const rt_bvh *bvh, RtNode **nodes_out, uint32_t *num_out,
 fail:
     free(out);
     free(order);
-    free(pre);
     free(stack);
-    free(size);
     return st;
 }
