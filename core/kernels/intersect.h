@@ -213,7 +213,23 @@ RT_FN bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, f
     RT_PRECISE float rcpdet = rt_rcp(det * dsc);
     RT_PRECISE float tq0 = tt * rcpdet;
     RT_PRECISE float tq = rt_ftz(tq0 * dsc);
-    RT_PRECISE float t = tt == 0.0f ? 0.0f : tq;
+    RT_PRECISE float tw = tt == 0.0f ? 0.0f : tq;
+    /* Woop's t is a det-weighted average of the vertices' kz-plane distances; on long slivers
+     * the weighted terms cancel and t loses ~1e-3 relative (2CylinderEngine, found by the Embree
+     * cross-check). The plane equation t = n.(v0 - o) / n.d keeps full precision there; it is
+     * used when Woop's sum cancels and it stays inside the vertices' kz range [min, max](s*z), the range Woop's t lies
+     * in exactly, so a box that holds the triangle still holds the reported t. */
+    RT_PRECISE vec3 n = v3_cross(v3_sub(v1, v0), v3_sub(v2, v0));
+    RT_PRECISE float nd = v3_dot(n, r.dir);
+    RT_PRECISE float tp = rt_div(v3_dot(n, a), nd);
+    RT_PRECISE float zlo = rt_minf(saz, rt_minf(sbz, scz));
+    RT_PRECISE float zhi = rt_maxf(saz, rt_maxf(sbz, scz));
+    /* only where Woop's sum cancels (its terms 16x larger than the result): elsewhere it is
+     * the more accurate of the two */
+    RT_PRECISE float tsum = rt_absf(tu) + rt_absf(ev * sbz) + rt_absf(ew * scz);
+    bool cancels = tsum > 16.0f * rt_absf(tt);
+    bool plane_ok = cancels && nd != 0.0f && rt_isfinite(tp) && tp >= zlo && tp <= zhi && tt != 0.0f;
+    RT_PRECISE float t = plane_ok ? rt_ftz(tp) : tw;
     bool below_zero = rt_as_uint(t) == 0x80000000u; /* a negative t that underflowed */
     if (!(t >= tmin && t <= tmax) || !rt_isfinite(t) || (below_zero && tmin >= 0.0f))
         return false;
