@@ -262,11 +262,14 @@ static rt_status check_intersect(kc *k, int fn)
 
 /* ------------------------------------------------------------------------ xform.h */
 /* Instances as accel.c packs them (rotation, non-uniform scale, translations from 1 to 1e7 that
- * float cannot represent), points near and far from their origin, directions and normals. */
+ * float cannot represent), points near and far from their origin, directions and normals, and the
+ * double-precision t of a grazing hit (ray: the point, the normal as direction; t = -1 where the
+ * hit is not grazing). */
 static rt_status check_xform(kc *k)
 {
+    enum { XW = 49, XO = 13 }; /* words in and out per instance (kernel_check_xform.comp) */
     const uint32_t n = 1u << 16;
-    uint32_t *in = malloc((size_t)n * 31 * 4), *gl = malloc((size_t)n * 12 * 4), *c = malloc((size_t)n * 12 * 4);
+    uint32_t *in = malloc((size_t)n * XW * 4), *gl = malloc((size_t)n * XO * 4), *c = malloc((size_t)n * XO * 4);
     rt_status st = in && gl && c ? RT_OK : rt_fail(RT_ERR_RUNTIME, "kernel-check: out of memory");
     for (uint32_t i = 0; i < n && st == RT_OK; ++i) {
         double o2w[12], w2o[12], a = rnd01(k) * 6.283185307179586, ca = cos(a), sa = sin(a);
@@ -289,33 +292,46 @@ static rt_status check_xform(kc *k)
         vec3 p = i % 3u == 0 ? rnd_v3(k, -mag, mag)
                              : make_vec3((float)(o2w[3] + rndf(k, -10, 10)), (float)(o2w[7] + rndf(k, -10, 10)),
                                          (float)(o2w[11] + rndf(k, -10, 10)));
-        uint32_t *w = in + (size_t)i * 31;
+        uint32_t *w = in + (size_t)i * XW;
         memcpy(w, inst.inv_linear, 9 * 4);
         memcpy(w + 9, inst.t_lo, 3 * 4);
         memcpy(w + 12, inst.object_to_world, 12 * 4);
         w[24] = inst.flags;
         put3(w + 25, p);
         put3(w + 28, rnd_unit_v3(k));
+        memcpy(w + 31, inst.inv_linear_lo, 9 * 4);
+        /* a triangle near the ray in object space, every other one nearly parallel to it
+         * (grazing: the double-precision t) */
+        vec3 po = rt_inst_to_object(inst, p, true), dn = rt_inst_to_object(inst, rnd_unit_v3(k), false);
+        vec3 dd = rt_inst_to_object(inst, get3(w + 28), false);
+        for (int v = 0; v < 3; ++v) {
+            float s1 = rndf(k, 0.5, 4.0), s2 = i % 2u ? rndf(k, -0.01, 0.01) : rndf(k, -2, 2);
+            put3(w + 40 + 3 * v, make_vec3(po.x + s1 * dd.x + s2 * dn.x + rndf(k, -1, 1) * (v == 1),
+                                           po.y + s1 * dd.y + s2 * dn.y, po.z + s1 * dd.z + s2 * dn.z));
+        }
     }
     if (st == RT_OK)
-        st = run_words(k, "shaders/kernel_check_xform.comp", 0, in, (size_t)n * 31, gl, (size_t)n * 12, n);
+        st = run_words(k, "shaders/kernel_check_xform.comp", 0, in, (size_t)n * XW, gl, (size_t)n * XO, n);
     for (uint32_t i = 0; i < n && st == RT_OK; ++i) {
-        const uint32_t *w = in + (size_t)i * 31;
+        const uint32_t *w = in + (size_t)i * XW;
         RtInstance inst;
         memset(&inst, 0, sizeof inst);
         memcpy(inst.inv_linear, w, 9 * 4);
         memcpy(inst.t_lo, w + 9, 3 * 4);
         memcpy(inst.object_to_world, w + 12, 12 * 4);
         inst.flags = w[24];
+        memcpy(inst.inv_linear_lo, w + 31, 9 * 4);
         vec3 p = get3(w + 25), nv = get3(w + 28);
-        uint32_t *o = c + (size_t)i * 12;
+        uint32_t *o = c + (size_t)i * XO;
         put3(o, rt_inst_to_object(inst, p, true));
         put3(o + 3, rt_inst_to_object(inst, nv, false));
         put3(o + 6, rt_inst_point_to_world(inst, p));
         put3(o + 9, rt_inst_normal_to_world(inst, nv));
+        o[12] = rt_as_uint(rt_inst_refine_t(inst, p, nv, get3(w + 40), get3(w + 43), get3(w + 46), -1.0f, 0.0f,
+                                            INFINITY));
     }
     if (st == RT_OK)
-        compare(k, "xform rt_inst_*", "instance", n, in, 31, gl, c, 12, NULL);
+        compare(k, "xform rt_inst_*", "instance", n, in, XW, gl, c, XO, NULL);
     free(in);
     free(gl);
     free(c);

@@ -21,7 +21,7 @@ static const rt_gl_layout_member instance_members[] = {
     RT_GL_MEMBER(RtInstance, node_offset), RT_GL_MEMBER(RtInstance, node_count),
     RT_GL_MEMBER(RtInstance, tri_offset),  RT_GL_MEMBER(RtInstance, material_offset),
     RT_GL_MEMBER(RtInstance, mesh),        RT_GL_MEMBER(RtInstance, flags),
-    RT_GL_MEMBER(RtInstance, pad0),        RT_GL_MEMBER(RtInstance, pad1),
+    RT_GL_ARRAY_MEMBER(RtInstance, inv_linear_lo), RT_GL_MEMBER(RtInstance, pad0),
 };
 static const rt_gl_layout_member header_members[] = {
     RT_GL_MEMBER(RtSceneHeader, scene_node_offset), RT_GL_MEMBER(RtSceneHeader, scene_node_count),

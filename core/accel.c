@@ -176,8 +176,11 @@ void rt_instance_pack_transform(RtInstance *dst, const double object_to_world[12
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 4; ++c)
             dst->object_to_world[4 * r + c] = (float)object_to_world[4 * r + c];
-        for (int c = 0; c < 3; ++c)
+        for (int c = 0; c < 3; ++c) {
             dst->inv_linear[3 * r + c] = (float)world_to_object[4 * r + c];
+            dst->inv_linear_lo[3 * r + c] =
+                (float)(world_to_object[4 * r + c] - (double)dst->inv_linear[3 * r + c]);
+        }
         /* exact in double: T and fl(T) share their leading bits */
         dst->t_lo[r] = (float)(object_to_world[4 * r + 3] - (double)dst->object_to_world[4 * r + 3]);
     }

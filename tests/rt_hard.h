@@ -279,6 +279,18 @@ static inline void hard_ctx_init(hard_ctx *c, const rt_scene *s, rt_builder buil
 #endif
 }
 
+/* Whether two-level hit h of ray is grazing (xform.h's rt_inst_refine_t recomputes its t). */
+static inline int hard_grazing(const rt_scene *s, const RtInstance *gi, RtRay ray, RtHit h)
+{
+    const rt_mesh *m = &s->meshes[s->instances[h.inst].mesh];
+    vec3 v[3];
+    for (int k = 0; k < 3; ++k) {
+        const float *p = &m->positions[3 * m->indices[3 * h.prim + k]];
+        v[k] = make_vec3(p[0], p[1], p[2]);
+    }
+    return rt_inst_refine_t(*gi, ray.org, ray.dir, v[0], v[1], v[2], -1.0f, -INFINITY, INFINITY) != -1.0f;
+}
+
 static inline void hard_ctx_free(hard_ctx *c)
 {
     for (int f = 0; f < 2; ++f)

@@ -213,6 +213,8 @@ static void test_axis_parallel(void)
             if (!hard_ours(b) || hard_tree(b) || !hard_have((hard_backend)b))
                 continue;
             RtHit h2 = pin.hit[b][j];
+            if (hard_grazing(c.scene, &c.accel[0]->instances[h.inst], bt.rays[i], h))
+                continue; /* a grazing hit reports its refined t, which its float test need not find */
             pinned[b].rays++;
             if (h2.prim != h.prim || h2.t != h.t || !pin.occluded[b][j]) {
                 pinned[b].mismatches++;
@@ -378,12 +380,18 @@ static void test_degenerate(void)
 
 /* -------------------------------------------------------------------- (6) coplanar ties */
 /* The expected winner under the documented rule: of all candidates (inst, prim) whose own float
- * t (rt_intersect_tri on the ray as the traversal prepares it) is the smallest, the lowest key. */
+ * t (rt_intersect_tri on the ray as the traversal prepares it) is the smallest, the lowest key;
+ * its t as reported (refined if the hit is grazing). */
 static void expected_winner(const hard_ctx *c, int flat, RtRay ray, uint32_t *inst, uint32_t *prim, float *tbest)
 {
     const rt_scene *s = c->scene;
     *inst = *prim = RT_INVALID_ID;
     *tbest = INFINITY;
+    RtInstance walk, flat_inst; /* the walk's instance: the flat tree's is the identity */
+    memset(&flat_inst, 0, sizeof flat_inst);
+    flat_inst.flags = RT_INST_IDENTITY | RT_INST_FLAT;
+    walk = flat_inst;
+    vec3 wv[3] = {make_vec3(0, 0, 0), make_vec3(0, 0, 0), make_vec3(0, 0, 0)};
     for (uint32_t i = 0; i < s->num_instances; ++i) {
         const RtInstance *gi = &c->accel[0]->instances[i];
         RtRayPre pre;
@@ -410,9 +418,13 @@ static void expected_winner(const hard_ctx *c, int flat, RtRay ray, uint32_t *in
                 *tbest = tuv.x;
                 *inst = i;
                 *prim = t;
+                wv[0] = v[0], wv[1] = v[1], wv[2] = v[2];
+                walk = flat ? flat_inst : *gi;
             }
         }
     }
+    if (*inst != RT_INVALID_ID) /* the winner reports its grazing-hit refined t (xform.h) */
+        *tbest = rt_inst_refine_t(walk, ray.org, ray.dir, wv[0], wv[1], wv[2], *tbest, ray.tmin, ray.tmax);
 }
 
 static void test_coplanar(void)

@@ -12,10 +12,9 @@
  * translation, t the exact hit's): a ray is decidable when its exact first hit lies farther than
  * delta from its triangle's boundary and every other triangle's (hit or passed by) is farther than
  * delta along the ray from that hit. Decidable rays: the same (inst, prim) and |dt| |d| <= delta,
- * or <= delta / cos on a grazing ray (cos between ray and normal): moving a ray by delta across
- * the plane moves its hit by delta / cos along it, so float32 decides t no better there (the
- * object-space origin alone is rounded to u |o'|; issue 9's two 2CylinderEngine rays are such
- * rays, cos 0.0047 on a 230-unit sliver; counted and printed as "grazing").
+ * grazing rays included (issue 9's two 2CylinderEngine rays cross a 230-unit sliver at cos 0.0047:
+ * the float object-space origin alone would put t 1.6 delta off; xform.h's rt_inst_refine_t
+ * recomputes the final t in double). The cosine between ray and normal is printed with failures.
  * Every ray: a reported hit must lie within delta of its triangle, and every exact hit in front of
  * it within delta of its triangle's boundary (a surface that float32 may miss); a reported miss
  * likewise. Then watertightness (rays from inside the closed meshes: no miss) and re-intersection
@@ -315,7 +314,6 @@ static far_ref far_reference(const far_scene *f, const double o[3], const double
 
 typedef struct far_tally {
     uint64_t rays, decidable, wrong, undefended; /* wrong: decidable rays failed; undefended: the every-ray rule */
-    uint64_t grazing;   /* decidable rays within delta / cos but not delta */
     uint64_t other_tri; /* decidable rays answered with another triangle (or hit / miss swapped) */
     double worst; /* largest |dt| |d| / delta on decidable rays */
 } far_tally;
@@ -335,12 +333,9 @@ static void far_judge(const far_scene *f, RtRay ray, RtHit h, const far_ref *r, 
             bad = 1;
         t->other_tri += bad;
         if (!bad && r->inst != RT_INVALID_ID) {
-            /* t is decided to delta along the ray, or to delta / cos on a grazing ray (moving
-             * the ray by delta across the plane moves the hit by delta / cos along it) */
             double q = fabs((double)h.t - r->t) * dl / far_delta(f->s, r->inst, o, d, r->t);
             t->worst = q > t->worst ? q : t->worst;
-            t->grazing += q > 1.0;
-            bad = q * r->cosine > 1.0;
+            bad = q > 1.0;
         }
         t->wrong += bad;
     }
@@ -380,9 +375,9 @@ static void far_judge(const far_scene *f, RtRay ray, RtHit h, const far_ref *r, 
 static void far_print(const char *what, const char *backend, const far_tally *t)
 {
     printf("far | %-28s | %-9s | rays %6llu  decidable %6llu  wrong %4llu  undefended %4llu  worst |dt||d|/delta %.3g"
-           "  (grazing, within delta/cos %llu; another triangle %llu)\n", what, backend, (unsigned long long)t->rays,
+           "  (another triangle %llu)\n", what, backend, (unsigned long long)t->rays,
            (unsigned long long)t->decidable, (unsigned long long)t->wrong, (unsigned long long)t->undefended, t->worst,
-           (unsigned long long)t->grazing, (unsigned long long)t->other_tri);
+           (unsigned long long)t->other_tri);
 }
 
 /* ----------------------------------------------------------------------- the scenes */

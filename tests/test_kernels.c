@@ -487,10 +487,11 @@ static void make_candidates(const scene *s)
 
 /* Every triangle of every instance in (inst, prim) order, with the traversal's own ray transform
  * and triangle test; a hit replaces the best only when strictly closer, so of equal t the lowest
- * key stays. */
-static RtHit brute_closest(const RtKernelData *kd, const scene *s, RtRay ray)
+ * key stays; the winner's t then goes through the grazing-hit refinement (xform.h). */
+static RtHit brute_closest_t(const RtKernelData *kd, const scene *s, RtRay ray, float *tfloat)
 {
     RtHit best = rt_miss_hit();
+    *tfloat = INFINITY;
     if (!rt_ray_usable(ray))
         return best;
     RtRayPre pre[16];
@@ -507,6 +508,7 @@ static RtHit brute_closest(const RtKernelData *kd, const scene *s, RtRay ray)
         }
     }
     int found = 0;
+    uint best_walk = 0, best_tri = 0;
     for (uint c = 0; c < g_num_cand; c++) {
         const cand *cd = &g_cand[c];
         if (!usable[cd->inst])
@@ -524,9 +526,20 @@ static RtHit brute_closest(const RtKernelData *kd, const scene *s, RtRay ray)
             best.v = tuv.z;
             best.prim = cd->prim;
             best.inst = cd->key_inst;
+            best_walk = cd->inst;
+            best_tri = cd->tri;
         }
     }
+    *tfloat = best.t;
+    if (found)
+        best.t = rt_refine_hit_t(kd, ray, best_walk, best_tri, best.t);
     return best;
+}
+
+static RtHit brute_closest(const RtKernelData *kd, const scene *s, RtRay ray)
+{
+    float tf;
+    return brute_closest_t(kd, s, ray, &tf);
 }
 
 static int same_hit(RtHit a, RtHit b)
@@ -552,7 +565,8 @@ static void check_scene(const char *name, const scene *s, int nrays, long *ties_
     for (int k = 0; k < nrays; k++) {
         RtRay ray = random_ray(k, lo, hi);
         for (int pass = 0; pass < 2; pass++) {
-            RtHit ref = brute_closest(&kd, s, ray);
+            float tf;
+            RtHit ref = brute_closest_t(&kd, s, ray, &tf);
             RtHit got = rt_trace_closest(&kd, ray, pass == 0 ? &stc : &st);
             int any = rt_trace_any(&kd, ray, &st);
             CHECK(pass == 0 || ref.prim != RT_INVALID_ID, "%s: tmin = tmax = t lost the hit", name);
@@ -562,7 +576,8 @@ static void check_scene(const char *name, const scene *s, int nrays, long *ties_
                         ref.inst, ray.org.x, ray.org.y, ray.org.z, ray.dir.x, ray.dir.y, ray.dir.z, ray.tmin, ray.tmax);
             if (any != (ref.prim != RT_INVALID_ID) && bad_any++ < 5)
                 fprintf(stderr, "%s: any hit %d, brute force %d\n", name, any, ref.prim != RT_INVALID_ID);
-            if (ref.prim == RT_INVALID_ID || pass == 1)
+            /* a grazing hit reports the refined t, which its float test need not reproduce */
+            if (ref.prim == RT_INVALID_ID || pass == 1 || bits(tf) != bits(ref.t))
                 break;
             hits++;
             /* the same ray with tmin = tmax = the hit's t: the closed interval must keep it */

@@ -22,7 +22,7 @@ What is checked (README rule numbers in brackets):
   float-constant   a float literal whose value is not exactly a float32 (not a short dyadic
                    fraction): write it as bits, rt_as_float(0x...u) [4]
   uint-literal     a hexadecimal literal without the u suffix [4]
-  double           the double type outside intersect.h (the watertight test's fallback) [5]
+  double           the double type outside intersect.h and xform.h (the exact-t paths) [5]
   type             a type outside the subset (unsigned, long, char, size_t, ivec, mat, ...) [7]
   conversion       a constructor or C cast (vec3(...), float(x), (uint)x): make_vec3,
                    rt_float_to_uint and friends [7]
@@ -101,7 +101,7 @@ CONSTRUCT_WORDS = {"goto", "static", "extern", "typedef", "union", "enum", "stru
 GLSL_ONLY_FILES = set()
 RT_GLSL_FILES = {"prelude.h", "layout.h"}
 BUFFER_STRUCT_FILES = {"layout.h", "render_layout.h"}
-DOUBLE_FILES = {"intersect.h"}
+DOUBLE_FILES = {"intersect.h", "xform.h"}
 FN_PREFIXES = ("rt_", "v3_")
 # functions of prelude.h's language-specific halves (macros in GLSL, static inline in C)
 LANG_FUNCTIONS = {"rt_as_uint": "uint", "rt_as_float": "float", "rt_float_to_uint": "uint",
@@ -648,7 +648,7 @@ class Lint:
                 elif name in BAD_TYPES:
                     self.report(src, t.line, "type", "%s is not a type of the subset" % name)
                 elif name == "double" and src.name not in DOUBLE_FILES:
-                    self.report(src, t.line, "double", "double outside the watertight test's fallback (intersect.h)")
+                    self.report(src, t.line, "double", "double outside the exact-t paths (intersect.h, xform.h)")
                 elif name in CONSTRUCT_WORDS:
                     self.report(src, t.line, "construct", "%s is not in the subset" % name)
                 elif name in GLSL_WORDS and name not in SUBSET_WORDS:

@@ -48,7 +48,7 @@ RT_STRUCT_END(RtTri)
  * object_to_world is 3x4 row-major (x' = m[0]x + m[1]y + m[2]z + m[3], ...): L rounded to float
  * in columns 0..2 and T_hi = fl(T) in column 3; t_lo = fl(T - T_hi), so translations float
  * cannot represent keep their precision; inv_linear is L^-1 (computed in double on the host),
- * row-major 3x3. Rays enter as L^-1 ((o - T_hi) - T_lo), hit points leave as (L p + T_lo) +
+ * row-major 3x3, and inv_linear_lo its remainder fl(L^-1 - inv_linear). Rays enter as L^-1 ((o - T_hi) - T_lo), hit points leave as (L p + T_lo) +
  * T_hi (xform.h, which derives the error bounds). */
 RT_STRUCT_BEGIN(RtInstance)
     float inv_linear[9];
@@ -60,8 +60,8 @@ RT_STRUCT_BEGIN(RtInstance)
     uint material_offset; /* (instance, submesh) material table: material_offset + submesh */
     uint mesh;
     uint flags;           /* RT_INST_* */
+    float inv_linear_lo[9]; /* fl(L^-1 - inv_linear): the final hit's t is refined in double (xform.h) */
     uint pad0;
-    uint pad1;
 RT_STRUCT_END(RtInstance)
 
 /* RT_INST_IDENTITY: the transform is the identity: the ray is not transformed, so world-space
@@ -119,11 +119,12 @@ RT_STATIC_ASSERT(sizeof(RtTri) == 48, "RtTri");
 RT_STATIC_ASSERT(offsetof(RtTri, prim) == 12, "RtTri.prim");
 RT_STATIC_ASSERT(offsetof(RtTri, inst) == 28, "RtTri.inst");
 RT_STATIC_ASSERT(offsetof(RtTri, submesh) == 44, "RtTri.submesh");
-RT_STATIC_ASSERT(sizeof(RtInstance) == 128, "RtInstance");
+RT_STATIC_ASSERT(sizeof(RtInstance) == 160, "RtInstance");
 RT_STATIC_ASSERT(offsetof(RtInstance, t_lo) == 36, "RtInstance.t_lo");
 RT_STATIC_ASSERT(offsetof(RtInstance, object_to_world) == 48, "RtInstance.object_to_world");
 RT_STATIC_ASSERT(offsetof(RtInstance, node_offset) == 96, "RtInstance.node_offset");
 RT_STATIC_ASSERT(offsetof(RtInstance, flags) == 116, "RtInstance.flags");
+RT_STATIC_ASSERT(offsetof(RtInstance, inv_linear_lo) == 120, "RtInstance.inv_linear_lo");
 RT_STATIC_ASSERT(sizeof(RtSceneHeader) == 32, "RtSceneHeader");
 #endif
 

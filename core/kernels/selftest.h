@@ -98,7 +98,7 @@ RT_FN RtSelftestOut rt_selftest_eval(RT_KG kg, uint i)
     /* odd multipliers, so two members swapped by a layout error change the sum */
     r.ids = node.skip + 3u * node.leaf + 5u * tri.prim + 7u * tri.inst + 11u * tri.submesh +
             13u * inst.node_offset + 17u * inst.node_count + 19u * inst.tri_offset + 23u * inst.material_offset +
-            29u * inst.mesh + 31u * inst.flags + 37u * inst.pad0 + 41u * inst.pad1;
+            29u * inst.mesh + 31u * inst.flags + 37u * inst.pad0;
     r.header = hd.scene_node_offset + 3u * hd.scene_node_count + 5u * hd.num_instances + 7u * hd.num_tris;
     return r;
 }

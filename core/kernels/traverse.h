@@ -79,6 +79,8 @@ RT_STRUCT_BEGIN(RtTraceState)
     RtHit hit;
     bool any;   /* stop at the first hit */
     bool done;
+    uint hit_tri;  /* the hit's triangle record and the instance whose walk found it (the */
+    uint hit_walk; /* flat pseudo-instance in flat mode): rt_trace_closest refines t from them */
 RT_STRUCT_END(RtTraceState)
 
 RT_FN RtRay rt_make_ray(vec3 org, vec3 dir, float tmin, float tmax)
@@ -208,6 +210,8 @@ RT_FN void rt_walk_mesh(RT_KG kg, RtRayPre r, uint inst, RT_INOUT(RtTraceState) 
                 RT_DEREF(st).hit.v = tuv.z;
                 RT_DEREF(st).hit.prim = prim;
                 RT_DEREF(st).hit.inst = hinst;
+                RT_DEREF(st).hit_tri = ti;
+                RT_DEREF(st).hit_walk = inst;
                 if (RT_DEREF(st).any) {
                     RT_DEREF(st).done = true;
                     return;
@@ -226,6 +230,8 @@ RT_FN RtTraceState rt_trace_query(RT_KG kg, RtRay ray, bool any, RT_INOUT(RtTrac
     st.hit = rt_miss_hit();
     st.any = any;
     st.done = false;
+    st.hit_tri = 0u;
+    st.hit_walk = 0u;
     if (!rt_ray_usable(ray))
         return st;
     RtRayPre wr = rt_ray_prepare(ray.org, ray.dir);
@@ -269,9 +275,20 @@ RT_FN RtTraceState rt_trace_query(RT_KG kg, RtRay ray, bool any, RT_INOUT(RtTrac
     return st;
 }
 
+/* rt_inst_refine_t on triangle record ti, found by the walk of instance inst at float t. */
+RT_FN float rt_refine_hit_t(RT_KG kg, RtRay ray, uint inst, uint ti, float t)
+{
+    vec3 v0 = make_vec3(RT_TRI(kg, ti).v0[0], RT_TRI(kg, ti).v0[1], RT_TRI(kg, ti).v0[2]);
+    vec3 v1 = make_vec3(RT_TRI(kg, ti).v1[0], RT_TRI(kg, ti).v1[1], RT_TRI(kg, ti).v1[2]);
+    vec3 v2 = make_vec3(RT_TRI(kg, ti).v2[0], RT_TRI(kg, ti).v2[1], RT_TRI(kg, ti).v2[2]);
+    return rt_inst_refine_t(RT_INSTANCE(kg, inst), ray.org, ray.dir, v0, v1, v2, t, ray.tmin, ray.tmax);
+}
+
 RT_FN RtHit rt_trace_closest(RT_KG kg, RtRay ray, RT_INOUT(RtTraceStats) stats)
 {
     RtTraceState st = rt_trace_query(kg, ray, false, stats);
+    if (st.hit.prim != RT_INVALID_ID) /* grazing hits: t in double (xform.h) */
+        st.hit.t = rt_refine_hit_t(kg, ray, st.hit_walk, st.hit_tri, st.hit.t);
     return st.hit;
 }
 

@@ -18,10 +18,28 @@
  * last, so the only rounding at the world's magnitude is the final one, u |p|, which no float
  * world point avoids (spawn.h's bound covers it with |T|). Normals go through the inverse
  * transpose, the transpose of inv_linear. Sums are left to right, each term an RT_PRECISE local:
- * both languages round the same operations. */
+ * both languages round the same operations.
+ *
+ * Grazing hits (rt_inst_refine_t). The bound above moves the object-space origin by up to
+ * 6u |L^-1| |o - T| in every direction, and a ray that crosses its triangle at a grazing angle
+ * (cos c between ray and normal) turns an offset e across the plane into e / c along the ray:
+ * 2CylinderEngine's sliver ray (issue 9: |o - T| = 127, c = 0.0047) landed 1.6 delta away, with
+ * delta = 4e-6 (|o - T| + t |d|) + 1e-6; for c >= 1/8 the float t stays inside delta. No float
+ * ray does better (the vertices around it are 127 object units out, spaced u * 127), so once
+ * traversal has chosen the hit with float t, a grazing hit's t is recomputed from the plane
+ * equation in double with the world ray and L^-1 to about u^2 (inv_linear + inv_linear_lo):
+ * t = n.(v0 - o') / n.d', n = (v1 - v0) x (v2 - v0), every difference of floats exact in
+ * double, o' = L^-1 ((o - T_hi) - T_lo) and d' = L^-1 d to a few 2^-53 of |L^-1| |o - T| and
+ * |L^-1| |d|. Numerator and denominator are rounded to float and divided by rt_div:
+ * |t - t_exact| <= 3.006 u |t| + 2^-50 |n| |v0 - o'| / |n.d'|, inside delta for any cos above
+ * ~1e-7. Which triangle is hit, ties and (u, v) stay the float test's (traversal's boxes hold the
+ * float t, not this one), so a grazing hit reports a t that a tmin = tmax query at it need not
+ * find again; every other hit reports its float t, bit for bit as before. One plane test in
+ * double per ray with a grazing hit, none per triangle. */
 #ifndef RT_KERNELS_XFORM_H
 #define RT_KERNELS_XFORM_H
 #include "layout.h"
+#include "numeric.h"
 
 /* (p - T_hi) - T_lo: p relative to the instance's origin, to 2u of |p - T| */
 RT_FN vec3 rt_inst_offset(RtInstance xi, vec3 p)
@@ -91,6 +109,81 @@ RT_FN vec3 rt_inst_normal_to_world(RtInstance xi, vec3 n)
     RT_PRECISE float z1 = z0 + xi.inv_linear[5] * n.y;
     RT_PRECISE float z = z1 + xi.inv_linear[8] * n.z;
     return make_vec3(x, y, z);
+}
+
+RT_FN double rt_absd(double a) { return a < rt_double(0.0f) ? -a : a; }
+
+/* Row k of L^-1 (inv_linear + inv_linear_lo, exact in double) applied to a double vector. */
+RT_FN double rt_inst_inv_row_d(RtInstance xi, uint k, double x, double y, double z)
+{
+    uint b = 3u * k;
+    RT_PRECISE double m0 = rt_double(xi.inv_linear[b]) + rt_double(xi.inv_linear_lo[b]);
+    RT_PRECISE double m1 = rt_double(xi.inv_linear[b + 1u]) + rt_double(xi.inv_linear_lo[b + 1u]);
+    RT_PRECISE double m2 = rt_double(xi.inv_linear[b + 2u]) + rt_double(xi.inv_linear_lo[b + 2u]);
+    RT_PRECISE double s0 = m0 * x;
+    RT_PRECISE double s1 = s0 + m1 * y;
+    RT_PRECISE double s2 = s1 + m2 * z;
+    return s2;
+}
+
+/* The t a closest hit reports for the world ray (o, d) whose traversal chose the object-space
+ * triangle (v0, v1, v2) of instance xi at float t (see the header): t itself unless the hit is
+ * grazing, 8 |n.d'| < |n|_1 |d'|_1 in double (so cos(n, d') < 3/8; never above), else the
+ * plane-equation t in double, clamped to [tmin, tmax]. */
+RT_FN float rt_inst_refine_t(RtInstance xi, vec3 o, vec3 d, vec3 v0, vec3 v1, vec3 v2, float t, float tmin,
+                             float tmax)
+{
+    bool ident = (xi.flags & RT_INST_IDENTITY) != 0u;
+    RT_PRECISE double dx0 = rt_double(d.x);
+    RT_PRECISE double dy0 = rt_double(d.y);
+    RT_PRECISE double dz0 = rt_double(d.z);
+    RT_PRECISE double dx = ident ? dx0 : rt_inst_inv_row_d(xi, 0u, dx0, dy0, dz0);
+    RT_PRECISE double dy = ident ? dy0 : rt_inst_inv_row_d(xi, 1u, dx0, dy0, dz0);
+    RT_PRECISE double dz = ident ? dz0 : rt_inst_inv_row_d(xi, 2u, dx0, dy0, dz0);
+    RT_PRECISE double ax = rt_double(v1.x) - rt_double(v0.x);
+    RT_PRECISE double ay = rt_double(v1.y) - rt_double(v0.y);
+    RT_PRECISE double az = rt_double(v1.z) - rt_double(v0.z);
+    RT_PRECISE double bx = rt_double(v2.x) - rt_double(v0.x);
+    RT_PRECISE double by = rt_double(v2.y) - rt_double(v0.y);
+    RT_PRECISE double bz = rt_double(v2.z) - rt_double(v0.z);
+    RT_PRECISE double nx0 = ay * bz;
+    RT_PRECISE double nx1 = az * by;
+    RT_PRECISE double ny0 = az * bx;
+    RT_PRECISE double ny1 = ax * bz;
+    RT_PRECISE double nz0 = ax * by;
+    RT_PRECISE double nz1 = ay * bx;
+    RT_PRECISE double nx = nx0 - nx1;
+    RT_PRECISE double ny = ny0 - ny1;
+    RT_PRECISE double nz = nz0 - nz1;
+    RT_PRECISE double den0 = nx * dx;
+    RT_PRECISE double den1 = den0 + ny * dy;
+    RT_PRECISE double den = den1 + nz * dz;
+    RT_PRECISE double nl1 = (rt_absd(nx) + rt_absd(ny)) + rt_absd(nz);
+    RT_PRECISE double dl1 = (rt_absd(dx) + rt_absd(dy)) + rt_absd(dz);
+    RT_PRECISE double den8 = rt_double(8.0f) * rt_absd(den);
+    if (!(den8 < nl1 * dl1))
+        return t;
+    RT_PRECISE double qx0 = rt_double(o.x) - rt_double(ident ? 0.0f : xi.object_to_world[3]);
+    RT_PRECISE double qy0 = rt_double(o.y) - rt_double(ident ? 0.0f : xi.object_to_world[7]);
+    RT_PRECISE double qz0 = rt_double(o.z) - rt_double(ident ? 0.0f : xi.object_to_world[11]);
+    RT_PRECISE double qx = qx0 - rt_double(ident ? 0.0f : xi.t_lo[0]);
+    RT_PRECISE double qy = qy0 - rt_double(ident ? 0.0f : xi.t_lo[1]);
+    RT_PRECISE double qz = qz0 - rt_double(ident ? 0.0f : xi.t_lo[2]);
+    RT_PRECISE double ox = ident ? qx : rt_inst_inv_row_d(xi, 0u, qx, qy, qz);
+    RT_PRECISE double oy = ident ? qy : rt_inst_inv_row_d(xi, 1u, qx, qy, qz);
+    RT_PRECISE double oz = ident ? qz : rt_inst_inv_row_d(xi, 2u, qx, qy, qz);
+    RT_PRECISE double px = rt_double(v0.x) - ox;
+    RT_PRECISE double py = rt_double(v0.y) - oy;
+    RT_PRECISE double pz = rt_double(v0.z) - oz;
+    RT_PRECISE double num0 = nx * px;
+    RT_PRECISE double num1 = num0 + ny * py;
+    RT_PRECISE double num = num1 + nz * pz;
+    RT_PRECISE float denf = rt_double_to_float(den);
+    RT_PRECISE float tr = rt_div(rt_double_to_float(num), denf);
+    /* a zero keeps the traversal's signed t (its -0 marks a hit just behind the origin) */
+    if (denf == 0.0f || !rt_isfinite(tr) || tr == 0.0f)
+        return t;
+    return tr < tmin ? tmin : (tr > tmax ? tmax : tr);
 }
 
 #endif
