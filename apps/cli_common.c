@@ -263,9 +263,14 @@ int rt_cli_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **p
 
 int rt_cli_anim_check(const rt_cli_opts *o)
 {
-    if (o->animation_set && !o->time_set)
-        return rt_cli_usage(o->cmd, "--animation needs --time");
+    if (o->animation_set && !o->time_set && !o->sequence)
+        return rt_cli_usage(o->cmd, "--animation needs --time (or render --frames)");
     return 0;
+}
+
+int32_t rt_cli_animation(const rt_cli_opts *o, const rt_scene *scene)
+{
+    return !o->animation_set && scene->num_animations == 0 ? -1 : (int32_t)o->animation;
 }
 
 rt_status rt_cli_load_scene(const rt_cli_opts *o, const char *path, rt_scene **out)
@@ -276,9 +281,7 @@ rt_status rt_cli_load_scene(const rt_cli_opts *o, const char *path, rt_scene **o
     rt_status st = rt_scene_load(path, out);
     if (st != RT_OK || !o->time_set)
         return st;
-    /* the default animation of a file without animations: no node posed, the stored pose */
-    long a = !o->animation_set && (*out)->num_animations == 0 ? -1 : o->animation;
-    st = rt_anim_pose(*out, (int32_t)a, o->time);
+    st = rt_anim_pose(*out, rt_cli_animation(o, *out), o->time);
     if (st != RT_OK) {
         rt_scene_release(*out);
         *out = NULL;

@@ -318,6 +318,7 @@ void rt_help_pixel(FILE *out)
             "  --indirect-scale S    1 or 2 (default 2)\n"
             "  --upsample MODE       scale 2 only: nearest | bilinear | joint-bilateral (default)\n"
             "  --seed S              random seed (default 0)\n"
+            "  --frame K             frame index keying the random numbers, as render's (default 0)\n"
             "  --sample K            print only indirect sample K (all are still computed)\n"
             RT_CLI_CAMERA_HELP
             "  --env R,G,B           uniform environment radiance (default as render's: black\n"

@@ -142,6 +142,10 @@ static int frame_option(const char *cmd, rt_cli_frame_args *a, int c, const char
         a->upsample_set = 1;
         break;
     case RT_OPT_NEE: a->nee = 1; break;
+    case RT_OPT_FRAME:
+        bad = rt_cli_parse_uint(cmd, "--frame", arg, 0, UINT32_MAX, &a->frame);
+        a->frame_set = 1;
+        break;
     default: return rt_cli_camera_option(cmd, &a->camera, c, arg);
     }
     return bad ? -1 : 1;
@@ -191,6 +195,7 @@ rt_status rt_cli_frame_make(const rt_cli_frame_args *a, const char *path, const 
     fo.scale = (uint32_t)a->scale;
     fo.upsample = a->upsample;
     fo.seed = (uint32_t)a->seed;
+    fo.frame = (uint32_t)a->frame;
     fo.env_set = a->env_set;
     memcpy(fo.env, a->env, sizeof fo.env);
     fo.camera = &info->camera.cam;

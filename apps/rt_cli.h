@@ -133,6 +133,7 @@ typedef struct rt_cli_opts {
     double time;
     int animation_set;
     long animation;      /* --animation; -1 poses no node */
+    int sequence;        /* render --frames: the command poses every frame itself */
 } rt_cli_opts;
 
 void rt_cli_opts_init(rt_cli_opts *o, const char *cmd);
@@ -151,9 +152,12 @@ int rt_cli_next_option(rt_cli_opts *o, int argc, char **argv, const char *shorto
 int rt_cli_choose_shaders(const rt_cli_opts *o);
 /* The one SCENE operand after the options: 0 with *path set, or a usage error's exit code. */
 int rt_cli_scene_arg(const rt_cli_opts *o, int argc, char **argv, const char **path);
-/* --animation without --time: a usage error's exit code, else 0 (called by the SCENE operand
- * helpers). */
+/* --animation without --time (or render's --frames): a usage error's exit code, else 0 (called
+ * by the SCENE operand helpers). */
 int rt_cli_anim_check(const rt_cli_opts *o);
+/* The animation --time / --frames plays on scene: --animation, else 0, or -1 (no node posed) for
+ * a file without animations. */
+int32_t rt_cli_animation(const rt_cli_opts *o, const rt_scene *scene);
 /* One line "ropetrace: CMD: message (see 'ropetrace help CMD')" and RT_EXIT_USAGE. */
 int rt_cli_usage(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* Print rt_last_error as "ropetrace: <message>" and map its status to an exit code. */

@@ -24,6 +24,8 @@ void rt_cli_tonemap_rgb8(const float *linear, size_t n, size_t stride, uint8_t *
 typedef struct rt_cli_frame_args {
     int width, height;
     unsigned long spp, bounces, scale, seed;
+    unsigned long frame; /* --frame K: keys the random numbers (rt_rng_frame_key) */
+    int frame_set;
     uint32_t upsample;
     int upsample_set;
     int nee;        /* --nee: next-event estimation where the scene has emitters */
@@ -48,6 +50,7 @@ enum {
     RT_OPT_SEED,
     RT_OPT_ENV,
     RT_OPT_NEE,
+    RT_OPT_FRAME,
     RT_OPT_FIRST_FRAME_LOCAL /* render and pixel number their own options from here */
 };
 #define RT_CLI_FRAME_OPTIONS                                                                    \
@@ -57,7 +60,7 @@ enum {
         {"upsample", required_argument, 0, RT_OPT_UPSAMPLE},                                   \
         {"seed", required_argument, 0, RT_OPT_SEED}, {"env", required_argument, 0, RT_OPT_ENV},   \
         RT_CLI_CAMERA_OPTIONS, \
-        {"nee", no_argument, 0, RT_OPT_NEE}
+        {"nee", no_argument, 0, RT_OPT_NEE}, {"frame", required_argument, 0, RT_OPT_FRAME}
 void rt_cli_frame_args_init(rt_cli_frame_args *a);
 /* rt_cli_next_option that also applies the frame options to a. */
 int rt_cli_next_frame_option(rt_cli_opts *o, rt_cli_frame_args *a, int argc, char **argv,

@@ -457,7 +457,7 @@ static int rt_accel_want_flat(const rt_scene *scene, rt_flatten f)
 {
     if (f == RT_FLATTEN_ON)
         return 1;
-    if (f != RT_FLATTEN_AUTO)
+    if (f != RT_FLATTEN_AUTO || scene->animated)
         return 0;
     uint32_t *uses = calloc(scene->num_meshes ? scene->num_meshes : 1, sizeof *uses);
     if (!uses)

@@ -236,6 +236,7 @@ rt_status rt_anim_pose(rt_scene *s, int32_t animation, double t)
         double *dst = an->channels[c].path == 0 ? nd->translation : an->channels[c].path == 1 ? nd->rotation : nd->scale;
         memcpy(dst, v, path_width(an->channels[c].path) * sizeof *v);
         animated[an->channels[c].node] = 1;
+        s->animated = 1;
     }
     if (st == RT_OK)
         node_worlds(s, animated, world, moved, done, chain);

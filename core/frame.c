@@ -1,5 +1,6 @@
 /* frame.c - RtFrame from the camera and the options (rt_frame.h). */
 #include "rt_frame.h"
+#include "kernels/rng.h"
 #include <math.h>
 #include <string.h>
 
@@ -102,7 +103,7 @@ rt_status rt_frame_make(const rt_scene *scene, const rt_frame_options *opt, RtFr
     out->scale = opt->scale;
     out->lo_width = (opt->width + opt->scale - 1) / opt->scale;
     out->lo_height = (opt->height + opt->scale - 1) / opt->scale;
-    out->seed = opt->seed;
+    out->seed = rt_rng_frame_key(opt->seed, opt->frame);
     out->spp = opt->spp;
     out->bounces = opt->bounces;
     out->flags = 0;

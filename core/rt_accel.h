@@ -9,7 +9,7 @@
 
 typedef enum rt_flatten {
     RT_FLATTEN_AUTO = 0, /* single level when instancing buys nothing: each mesh used once,
-                            every transform the identity */
+                            every transform the identity, no node animated (rt_scene.animated) */
     RT_FLATTEN_ON = 1,   /* --flatten: one tree over world-space triangles */
     RT_FLATTEN_OFF = 2
 } rt_flatten;

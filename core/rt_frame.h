@@ -35,6 +35,7 @@ typedef struct rt_frame_options {
     uint32_t scale;      /* 1 or 2 */
     uint32_t upsample;   /* RT_UPSAMPLE_* */
     uint32_t seed;
+    uint32_t frame;      /* frame index: keys the random numbers with seed (rt_rng_frame_key) */
     float sigma_spatial; /* > 0, full-res pixels */
     float sigma_depth;   /* > 0, relative */
     float sigma_normal;  /* >= 0, rounded to an integer exponent */

@@ -132,6 +132,8 @@ typedef struct rt_scene {
     uint32_t num_nodes;
     rt_animation *animations;
     uint32_t num_animations;
+    int animated;                 /* rt_anim_pose moved nodes: the instances move from frame to
+                                     frame, so the scene is never auto-flattened */
     uint32_t dropped_tris;        /* degenerate or non-finite triangles left out of the BVH */
 } rt_scene;
 

@@ -149,7 +149,7 @@ run() {
         for scale in 1 2; do
             n=$frames; [ "$spp" = 1 ] || n=$frames16
             if ! "$rt" render "$(scene_path "$s")" --backend gl --gl-platform egl --size "$size" --spp $spp \
-                --bounces 2 --indirect-scale $scale --frames "$n" --stats "$tmp/st.json" \
+                --bounces 2 --indirect-scale $scale --repeat "$n" --stats "$tmp/st.json" \
                 >"$tmp/r.log" 2>&1; then
                 echo "| $s | | $spp | $scale | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
                 continue

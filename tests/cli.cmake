@@ -34,7 +34,7 @@ if(TARGET ropetrace)
 
   # options without effect on the chosen backend or command are refused, before any work
   set(RT_CORNELL_OUT ${CMAKE_BINARY_DIR}/cli_noeffect.exr)
-  add_test(NAME cli_render_frames_on_cpu COMMAND ${RT_EXPECT} 2 ${RT_EXE} render builtin:cornell --frames 3 -o ${RT_CORNELL_OUT})
+  add_test(NAME cli_render_repeat_on_cpu COMMAND ${RT_EXPECT} 2 ${RT_EXE} render builtin:cornell --repeat 3 -o ${RT_CORNELL_OUT})
   add_test(NAME cli_pixel_threads COMMAND ${RT_EXPECT} 2 ${RT_EXE} pixel builtin:cornell --pixel 1,1 --threads 2)
   add_test(NAME cli_bvh_threads COMMAND ${RT_EXPECT} 2 ${RT_EXE} bvh builtin:cornell --threads 2)
   add_test(NAME cli_triangles_threads COMMAND ${RT_EXPECT} 2 ${RT_EXE} triangles builtin:cornell --threads 2 -o x.bin)

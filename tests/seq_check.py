@@ -1,0 +1,109 @@
+#!/usr/bin/python3
+"""CLI checks of `ropetrace render --frames` sequences (tests/seq.cmake runs one per test).
+
+usage: seq_check.py CHECK ROPETRACE WORKDIR SCENE [BACKEND...]
+  alone     a 3-frame sequence (--start 0.3 --fps 2.5) on each BACKEND: every frame is
+            bit-identical (all EXR channels, oiiotool --diff --fail 0) to `render --time t_k
+            --frame k` alone, t_k = 0.3 + k / 2.5 computed in double as the renderer does; with two
+            backends, frame k of one equals frame k of the other; the frames differ from each
+            other; --stats has one "frames" entry per frame with its time; each EXR header
+            records its own time and frame
+  frame     `--frame 0` is the image without --frame, `--frame 1` is not (noise keyed by frame)
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+
+failures = 0
+COMMON = ["--size", "24x16", "--spp", "2", "--bounces", "2", "--quiet"]
+
+
+def check(cond, msg):
+    global failures
+    if not cond:
+        failures += 1
+        print("FAIL:", msg)
+    else:
+        print("ok:", msg)
+
+
+def run(*args):
+    print("$", " ".join(str(a) for a in args))
+    r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    if r.stdout:
+        print(r.stdout.rstrip())
+    if r.stderr:
+        print(r.stderr.rstrip())
+    return r
+
+
+def same(a, b):
+    """Every channel of two EXR files equal (oiiotool's largest error 0)."""
+    r = run("oiiotool", "--fail", "0", "--warn", "0", a, b, "--diff")
+    return r.returncode == 0
+
+
+def header_config(path):
+    info = run("oiiotool", "--info", "-v", path).stdout
+    m = re.search(r'ropetrace\.configuration: "(.*)"\s*$', info, re.M)
+    if not m:
+        return {}
+    return json.loads(m.group(1).encode().decode("unicode_escape"))
+
+
+def check_alone(exe, wd, scene, backends):
+    start, fps, n = 0.3, 2.5, 3
+    times = [start + k / fps for k in range(n)]
+    for be in backends:
+        pat, stats = wd + "/" + be + "_%02d.exr", wd + "/" + be + ".json"
+        r = run(exe, "render", scene, "--backend", be, *COMMON, "--frames", n, "--start", repr(start), "--fps",
+                repr(fps), "-o", pat, "--stats", stats)
+        check(r.returncode == 0, be + ": the sequence renders")
+        if r.returncode != 0:
+            continue
+        st = json.load(open(stats))
+        fr = st.get("frames", [])
+        check([f.get("frame") for f in fr] == list(range(n)) and [f.get("time") for f in fr] == times,
+              be + ": --stats frames carry index and time %s" % times)
+        check(all(set(f) >= {"scene_tree", "mesh_update_us", "upload_bytes", "timings"} for f in fr)
+              and all(set(f["scene_tree"]) >= {"us", "method", "sah"} for f in fr), be + ": frame entry keys")
+        for k, t in enumerate(times):
+            seq = pat.replace("%02d", "%02d" % k)
+            cfg = header_config(seq)
+            check(cfg.get("time") == t and cfg.get("frame") == k, "%s: %s header: time %r frame %r" % (
+                be, os.path.basename(seq), cfg.get("time"), cfg.get("frame")))
+            alone = wd + "/%s_alone_%d.exr" % (be, k)
+            r = run(exe, "render", scene, "--backend", be, *COMMON, "--time", repr(t), "--frame", k, "-o", alone)
+            check(r.returncode == 0 and same(seq, alone), "%s: frame %d equals --time %r --frame %d alone" % (
+                be, k, t, k))
+        check(not same(pat.replace("%02d", "00"), pat.replace("%02d", "02")), be + ": frames 0 and 2 differ")
+    if len(backends) == 2:
+        for k in range(n):
+            a, b = (wd + "/" + be + "_%02d.exr" % k for be in backends)
+            check(same(a, b), "frame %d: %s equals %s" % (k, backends[0], backends[1]))
+
+
+def check_frame(exe, wd, scene, backends):
+    for be in backends:
+        outs = [wd + "/%s_f%s.exr" % (be, f) for f in ("none", "0", "1")]
+        run(exe, "render", scene, "--backend", be, *COMMON, "-o", outs[0])
+        run(exe, "render", scene, "--backend", be, *COMMON, "--frame", "0", "-o", outs[1])
+        run(exe, "render", scene, "--backend", be, *COMMON, "--frame", "1", "-o", outs[2])
+        check(all(os.path.isfile(o) for o in outs), be + ": three renders")
+        check(same(outs[0], outs[1]), be + ": --frame 0 is the image without --frame")
+        check(not same(outs[0], outs[2]), be + ": --frame 1 draws other random numbers")
+
+
+def main():
+    name, exe, wd, scene = sys.argv[1:5]
+    backends = sys.argv[5:] or ["cpu"]
+    os.makedirs(wd, exist_ok=True)
+    {"alone": check_alone, "frame": check_frame}[name](exe, wd, scene, backends)
+    print("%d failure(s)" % failures)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
