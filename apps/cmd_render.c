@@ -564,6 +564,7 @@ int rt_cmd_render(int argc, char **argv)
         const double t = frame_time(&o, &r, k);
         double ms[3] = {0, 0, 0}; /* load (later frames: posing), accel (later: scene tree), render data */
         const char *method = "build";
+        double refit_sah = NAN; /* the refit tree's SAH, also where the rule then rebuilt */
         if (k == 0) {
             /* exactly what `render --time t` loads and builds, so frame 0 is that render */
             rt_cli_opts lo = o;
@@ -578,11 +579,13 @@ int rt_cmd_render(int argc, char **argv)
             double t0 = rt_cli_now_us();
             st = rt_anim_pose(scene, animation, t);
             double t1 = rt_cli_now_us();
+            rt_scene_update up = {0};
             if (st == RT_OK)
-                st = rt_accel_rebuild_scene(accel, scene, &o.accel);
+                st = rt_accel_update_scene(accel, scene, &o.accel, &up);
             ms[0] = (t1 - t0) * 1e-3;
             ms[1] = (rt_cli_now_us() - t1) * 1e-3;
-            method = "rebuild";
+            method = up.rebuilt ? "rebuild" : "refit";
+            refit_sah = up.refit_sah;
         }
         double t2 = rt_cli_now_us();
         r.frame.frame = index; /* keys the random numbers, as --frame K alone does */
@@ -624,12 +627,16 @@ int rt_cmd_render(int argc, char **argv)
             st = rt_fail(RT_ERR_RUNTIME, "render: out of memory for the run record");
         else
             st = write_outputs(&r, paths, &img, cfg.buf, seed, run.buf, tim.buf);
-        if (r.frames_set)
+        if (r.frames_set) {
             rt_json_printf(&seq, "%s{\"frame\": %u, \"time\": %.17g, \"scene_tree\": {\"us\": %.1f, \"method\": \"%s\", "
-                                 "\"sah\": %.17g}, \"pose_us\": %.1f, \"mesh_update_us\": 0, \"upload_bytes\": %llu, "
-                                 "\"timings\": %s}",
-                           k ? ", " : "", index, t, k ? ms[1] * 1e3 : accel->scene_build_us, method,
-                           accel->scene_stats.sah, ms[0] * 1e3 * (k > 0), (unsigned long long)upload, tim.buf);
+                                 "\"sah\": %.17g, \"nodes\": %u", k ? ", " : "", index, t,
+                           k ? ms[1] * 1e3 : accel->scene_build_us, method, accel->scene_stats.sah,
+                           accel->header.scene_node_count);
+            if (isfinite(refit_sah))
+                rt_json_printf(&seq, ", \"refit_sah\": %.17g", refit_sah);
+            rt_json_printf(&seq, "}, \"pose_us\": %.1f, \"mesh_update_us\": 0, \"upload_bytes\": %llu, \"timings\": %s}",
+                           ms[0] * 1e3 * (k > 0), (unsigned long long)upload, tim.buf);
+        }
         if (st == RT_OK && !o.quiet && r.frames_set)
             fprintf(stderr, "render: frame %u (time %.9g): %ux%u, %u spp, %u bounces, scale %u%s: %.1f ms -> %s%s\n",
                     index, t, frame.width, frame.height, frame.spp, frame.bounces, frame.scale,

@@ -193,6 +193,56 @@ static void rt_fill_instance(RtInstance *dst, const rt_instance *src)
 }
 
 /* The scene tree over the instances (two-level mode), appended at the end of the pool. */
+/* The scene tree's box of instance i (its mesh root's box in world space, widened for the
+ * kernels' transform error) and its centroid: 0, 1 when the instance's mesh has no tree (not in
+ * the scene tree), or -1 with the error recorded when the bounds overflow float. */
+static int rt_instance_box(const rt_accel *a, const rt_scene *scene, uint32_t i, float bmin[3], float bmax[3],
+                           float centroid[3])
+{
+    const rt_instance *inst = &scene->instances[i];
+    const rt_accel_mesh *am = &a->meshes[inst->mesh];
+    if (am->node_count == 0)
+        return 1;
+    const RtNode *root = &a->nodes[am->node_offset];
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int c = 0; c < 8; ++c) {
+        double q[3] = {(c & 1) ? root->bmax[0] : root->bmin[0], (c & 2) ? root->bmax[1] : root->bmin[1],
+                       (c & 4) ? root->bmax[2] : root->bmin[2]}, w[3];
+        rt_xform(inst->object_to_world, q, w);
+        for (int k = 0; k < 3; ++k) {
+            lo[k] = fmin(lo[k], w[k]);
+            hi[k] = fmax(hi[k], w[k]);
+        }
+    }
+    /* The kernels test the mesh tree with L^-1 ((o - T_hi) - T_lo), which is the world ray
+     * moved by up to |L| (6u |L^-1| |o - T| + 4u t |L^-1| |d|) (xform.h). The t part is
+     * the slab test's relative widening (16u, for kappa = max row of |L| |L^-1| up to 1.6);
+     * the |o - T| part, for a ray that reaches the box (|o - T| <= R + t |d|, R = the box's
+     * reach from T), is this widening, 2^-20 kappa R = 16u kappa R: a box never culls a hit
+     * its instance's mesh tree reports. */
+    double kappa = 0, reach = 0;
+    for (int r = 0; r < 3; ++r) {
+        double row = 0;
+        for (int c = 0; c < 3; ++c)
+            for (int m = 0; m < 3; ++m)
+                row += fabs(inst->object_to_world[4 * r + m]) * fabs(inst->world_to_object[4 * m + c]);
+        kappa = fmax(kappa, row);
+        reach = fmax(reach, fmax(fabs(lo[r] - inst->object_to_world[4 * r + 3]),
+                                 fabs(hi[r] - inst->object_to_world[4 * r + 3])));
+    }
+    double widen = rt_is_identity(inst->object_to_world) ? 0.0 : 0x1p-20 * kappa * reach * sqrt(3.0);
+    for (int k = 0; k < 3; ++k) {
+        bmin[k] = rt_round_down(lo[k] - widen);
+        bmax[k] = rt_round_up(hi[k] + widen);
+        if (!isfinite(bmin[k]) || !isfinite(bmax[k])) {
+            rt_fail(RT_ERR_INPUT, "%s: instance %u's world bounds overflow float", rt_src(scene), i);
+            return -1;
+        }
+        centroid[k] = (float)(0.5 * (lo[k] + hi[k]));
+    }
+    return 0;
+}
+
 static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const rt_build_desc *desc)
 {
     double t0 = rt_now_us();
@@ -205,48 +255,15 @@ static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const r
     if (st != RT_OK)
         goto done;
     for (uint32_t i = 0; i < n; ++i) {
-        const rt_instance *inst = &scene->instances[i];
-        const rt_accel_mesh *am = &a->meshes[inst->mesh];
-        if (am->node_count == 0)
+        uint32_t j = p.count;
+        int r = rt_instance_box(a, scene, i, p.bmin + 3 * (size_t)j, p.bmax + 3 * (size_t)j, p.centroid + 3 * (size_t)j);
+        if (r < 0) {
+            st = RT_ERR_INPUT;
+            goto done;
+        }
+        if (r > 0)
             continue;
-        const RtNode *root = &a->nodes[am->node_offset];
-        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-        for (int c = 0; c < 8; ++c) {
-            double q[3] = {(c & 1) ? root->bmax[0] : root->bmin[0], (c & 2) ? root->bmax[1] : root->bmin[1],
-                           (c & 4) ? root->bmax[2] : root->bmin[2]}, w[3];
-            rt_xform(inst->object_to_world, q, w);
-            for (int k = 0; k < 3; ++k) {
-                lo[k] = fmin(lo[k], w[k]);
-                hi[k] = fmax(hi[k], w[k]);
-            }
-        }
-        /* The kernels test the mesh tree with L^-1 ((o - T_hi) - T_lo), which is the world ray
-         * moved by up to |L| (6u |L^-1| |o - T| + 4u t |L^-1| |d|) (xform.h). The t part is
-         * the slab test's relative widening (16u, for kappa = max row of |L| |L^-1| up to 1.6);
-         * the |o - T| part, for a ray that reaches the box (|o - T| <= R + t |d|, R = the box's
-         * reach from T), is this widening, 2^-20 kappa R = 16u kappa R: a box never culls a hit
-         * its instance's mesh tree reports. */
-        double kappa = 0, reach = 0;
-        for (int r = 0; r < 3; ++r) {
-            double row = 0;
-            for (int c = 0; c < 3; ++c)
-                for (int m = 0; m < 3; ++m)
-                    row += fabs(inst->object_to_world[4 * r + m]) * fabs(inst->world_to_object[4 * m + c]);
-            kappa = fmax(kappa, row);
-            reach = fmax(reach, fmax(fabs(lo[r] - inst->object_to_world[4 * r + 3]),
-                                     fabs(hi[r] - inst->object_to_world[4 * r + 3])));
-        }
-        double widen = rt_is_identity(inst->object_to_world) ? 0.0 : 0x1p-20 * kappa * reach * sqrt(3.0);
-        uint32_t j = p.count++;
-        for (int k = 0; k < 3; ++k) {
-            p.bmin[3 * (size_t)j + k] = rt_round_down(lo[k] - widen);
-            p.bmax[3 * (size_t)j + k] = rt_round_up(hi[k] + widen);
-            if (!isfinite(p.bmin[3 * (size_t)j + k]) || !isfinite(p.bmax[3 * (size_t)j + k])) {
-                st = rt_fail(RT_ERR_INPUT, "%s: instance %u's world bounds overflow float", rt_src(scene), i);
-                goto done;
-            }
-            p.centroid[3 * (size_t)j + k] = (float)(0.5 * (lo[k] + hi[k]));
-        }
+        p.count++;
         ids[j] = i;
     }
     st = rt_accel_tree(&p, desc, 1, &nodes, &nn, &order);
@@ -261,6 +278,7 @@ static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const r
     if (st != RT_OK)
         goto done;
     rt_bvh_eval(nodes, nn, &a->scene_stats);
+    a->scene_built_sah = a->scene_stats.sah;
 done:
     free(nodes);
     free(order);
@@ -545,22 +563,9 @@ rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc_in, rt
     return RT_OK;
 }
 
-rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc_in)
+/* The instance records of a moved scene (same instances, same meshes, new transforms). */
+static rt_status rt_accel_move_instances(rt_accel *a, const rt_scene *scene)
 {
-    rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
-    desc.build = rt_build_desc_defaults(desc.build);
-    if (a->flat) {
-        /* The world-space triangles are the scene: moving an instance means rebuilding them. */
-        rt_accel *fresh;
-        rt_status st = rt_accel_build(scene, &desc, &fresh);
-        if (st != RT_OK)
-            return st;
-        rt_accel old = *a;
-        *a = *fresh;
-        *fresh = old;
-        rt_accel_release(fresh);
-        return RT_OK;
-    }
     rt_status st = rt_accel_check_scene(scene);
     if (st != RT_OK)
         return st;
@@ -576,15 +581,105 @@ rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_ac
         a->instances[i].node_count = keep.node_count;
         a->instances[i].tri_offset = keep.tri_offset;
     }
+    return RT_OK;
+}
+
+/* A new scene tree for the moved instances (the pool stays), and its rope-order copies. */
+static rt_status rt_accel_new_scene_tree(rt_accel *a, const rt_scene *scene, const rt_build_desc *build)
+{
     uint32_t old_nodes = a->num_nodes;
     a->num_nodes = a->header.scene_node_offset; /* drop the old scene tree; the pool stays */
-    st = rt_accel_scene_tree(a, scene, &desc.build);
+    rt_status st = rt_accel_scene_tree(a, scene, build);
     if (st != RT_OK)
         return st;
     /* the same size keeps the copies' layout: only the scene tree's part changes */
     return a->num_nodes == old_nodes && a->kernel_nodes
                ? rt_rope_order_tree(a, a->header.scene_node_offset, a->header.scene_node_count)
                : rt_rope_order_all(a);
+}
+
+/* Flat mode: the world-space triangles are the scene, so moving an instance means building
+ * everything again. */
+static rt_status rt_accel_rebuild_flat(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc)
+{
+    rt_accel *fresh;
+    rt_status st = rt_accel_build(scene, desc, &fresh);
+    if (st != RT_OK)
+        return st;
+    rt_accel old = *a;
+    *a = *fresh;
+    *fresh = old;
+    rt_accel_release(fresh);
+    return RT_OK;
+}
+
+rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc_in)
+{
+    rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
+    desc.build = rt_build_desc_defaults(desc.build);
+    if (a->flat)
+        return rt_accel_rebuild_flat(a, scene, &desc);
+    rt_status st = rt_accel_move_instances(a, scene);
+    return st == RT_OK ? rt_accel_new_scene_tree(a, scene, &desc.build) : st;
+}
+
+/* Refit in place: in the roped array a node's children follow it (left at i + 1, right at the
+ * left child's skip), so one pass from the last node to the first sees every child before its
+ * parent. Leaves get their instance's box as the build computes it. */
+static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
+{
+    RtNode *nodes = a->nodes + a->header.scene_node_offset;
+    const uint32_t n = a->header.scene_node_count;
+    for (uint32_t i = n; i-- > 0;) {
+        RtNode *nd = &nodes[i];
+        if (nd->leaf) {
+            float c[3];
+            uint32_t inst = nd->leaf >> RT_LEAF_COUNT_BITS;
+            int r = inst < scene->num_instances ? rt_instance_box(a, scene, inst, nd->bmin, nd->bmax, c) : 1;
+            if (r > 0)
+                return rt_fail(RT_ERR_INPUT, "%s: scene tree leaf %u names instance %u, which has no tree",
+                               rt_src(scene), i, inst);
+            if (r < 0)
+                return RT_ERR_INPUT;
+            continue;
+        }
+        const RtNode *l = &nodes[i + 1], *r = &nodes[l->skip];
+        for (int k = 0; k < 3; ++k) {
+            nd->bmin[k] = fminf(l->bmin[k], r->bmin[k]);
+            nd->bmax[k] = fmaxf(l->bmax[k], r->bmax[k]);
+        }
+    }
+    rt_bvh_eval(nodes, n, &a->scene_stats);
+    return rt_rope_order_tree(a, a->header.scene_node_offset, n);
+}
+
+rt_status rt_accel_update_scene(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc_in,
+                                rt_scene_update *out)
+{
+    double t0 = rt_now_us();
+    rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
+    desc.build = rt_build_desc_defaults(desc.build);
+    rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN};
+    rt_status st;
+    if (a->flat) {
+        st = rt_accel_rebuild_flat(a, scene, &desc);
+    } else {
+        st = rt_accel_move_instances(a, scene);
+        const double built = a->scene_built_sah;
+        if (st == RT_OK)
+            st = rt_accel_refit_scene_tree(a, scene);
+        if (st == RT_OK) {
+            u.refit_sah = a->scene_stats.sah;
+            u.rebuilt = !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built);
+        }
+        if (st == RT_OK && u.rebuilt)
+            st = rt_accel_new_scene_tree(a, scene, &desc.build);
+    }
+    u.sah = a->scene_stats.sah;
+    u.us = rt_now_us() - t0;
+    if (out)
+        *out = u;
+    return st;
 }
 
 void rt_accel_release(rt_accel *a)

@@ -54,12 +54,30 @@ typedef struct rt_accel {
     rt_bvh_stats scene_stats;
     double mesh_build_us;     /* the whole pool */
     double scene_build_us;    /* the scene tree */
+    double scene_built_sah;   /* the scene tree's SAH when it was last built (the refit rule's
+                                 yardstick: rt_accel_update_scene) */
     uint32_t dropped_tris;    /* degenerate or non-finite, left out (they keep their ids) */
 } rt_accel;
 
 rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc, rt_accel **out);
 /* Rebuild only the scene tree (per frame: instances moved). */
 rt_status rt_accel_rebuild_scene(rt_accel *accel, const rt_scene *scene, const rt_accel_desc *desc);
+
+/* The per-frame scene tree update: refit (boxes recomputed bottom-up in the roped array; layout,
+ * skip indices and leaf order unchanged), then rebuild if the refit tree's SAH exceeds
+ * RT_REFIT_MAX_SAH_GROWTH times the SAH the tree had when it was last built. The rule reads only
+ * the data (no clock, no thread count), so a sequence updates the same way on every machine. Both
+ * give the same hits (the closest-hit rule does not depend on the visiting order); node counts may
+ * differ. A flat accel is always rebuilt. */
+#define RT_REFIT_MAX_SAH_GROWTH 1.5
+typedef struct rt_scene_update {
+    int rebuilt;      /* 0: refit */
+    double refit_sah; /* the refit tree's SAH (NaN in flat mode, where nothing is refit) */
+    double sah;       /* the scene tree's SAH after the update */
+    double us;        /* wall time of the update */
+} rt_scene_update;
+rt_status rt_accel_update_scene(rt_accel *accel, const rt_scene *scene, const rt_accel_desc *desc,
+                                rt_scene_update *out);
 void rt_accel_release(rt_accel *accel);
 RtKernelData rt_accel_kernel_data(const rt_accel *accel);
 /* The node array the kernels read (the GL backends upload it) and its length. */
