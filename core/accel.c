@@ -192,7 +192,6 @@ static void rt_fill_instance(RtInstance *dst, const rt_instance *src)
     dst->flags = rt_is_identity(src->object_to_world) ? RT_INST_IDENTITY : 0u;
 }
 
-/* The scene tree over the instances (two-level mode), appended at the end of the pool. */
 /* The scene tree's box of instance i (its mesh root's box in world space, widened for the
  * kernels' transform error) and its centroid: 0, 1 when the instance's mesh has no tree (not in
  * the scene tree), or -1 with the error recorded when the bounds overflow float. */
@@ -243,6 +242,7 @@ static int rt_instance_box(const rt_accel *a, const rt_scene *scene, uint32_t i,
     return 0;
 }
 
+/* The scene tree over the instances (two-level mode), appended at the end of the pool. */
 static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const rt_build_desc *desc)
 {
     double t0 = rt_now_us();
