@@ -457,12 +457,14 @@ typedef struct render_backend {
 #ifdef RT_HAVE_GL
     rt_gl *gl;              /* a sequence's context; a still uses rt_gl_render_frames */
     rt_gl_renderer *glr;
+    int scene_set; /* the scene is on the GPU: later frames upload what changed */
 #endif
 } render_backend;
 
-/* One frame's images on the chosen backend; *upload gets the bytes sent to the GPU for it. */
+/* One frame's images on the chosen backend; *upload gets the bytes sent to the GPU for it
+ * (moved: instances moved since the last frame; the first frame uploads the whole scene). */
 static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render_backend *b, const rt_accel *accel,
-                              const rt_render_data *rdata, const RtFrame *frame, rt_cpu_images *img,
+                              const rt_render_data *rdata, const RtFrame *frame, int moved, rt_cpu_images *img,
                               uint64_t *upload)
 {
     *upload = 0;
@@ -486,11 +488,15 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
                 fprintf(stderr, "render: GL %s (%s), %s\n", info->renderer, info->version, info->display);
             }
         }
+        const int first = !b->scene_set;
+        const rt_gl_scene_change ch = {first, moved, moved && (frame->flags & RT_FRAME_NEE)};
         if (st == RT_OK)
-            st = rt_gl_renderer_set_scene(b->glr, accel, rdata);
+            st = rt_gl_renderer_update_scene(b->glr, accel, rdata, &ch);
+        b->scene_set = st == RT_OK;
         if (st == RT_OK)
-            *upload = rt_gl_renderer_scene_bytes(b->glr);
-        return st == RT_OK ? rt_gl_renderer_render(b->glr, frame, img, NULL) : st;
+            st = rt_gl_renderer_render(b->glr, frame, img, NULL);
+        *upload = b->glr ? rt_gl_renderer_take_uploaded(b->glr) : 0u;
+        return st;
     }
 #endif
     if (!b->cpu) {
@@ -507,7 +513,7 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         kd.render = &view;
         st = rt_cpu_render(b->cpu, &kd, frame, img);
     }
-    (void)o, (void)upload;
+    (void)o, (void)moved;
     return st;
 }
 
@@ -565,6 +571,7 @@ int rt_cmd_render(int argc, char **argv)
         double ms[3] = {0, 0, 0}; /* load (later frames: posing), accel (later: scene tree), render data */
         const char *method = "build";
         double refit_sah = NAN; /* the refit tree's SAH, also where the rule then rebuilt */
+        int moved = 1;          /* an instance moved since the last frame (the first: all new) */
         if (k == 0) {
             /* exactly what `render --time t` loads and builds, so frame 0 is that render */
             rt_cli_opts lo = o;
@@ -584,8 +591,9 @@ int rt_cmd_render(int argc, char **argv)
                 st = rt_accel_update_scene(accel, scene, &o.accel, &up);
             ms[0] = (t1 - t0) * 1e-3;
             ms[1] = (rt_cli_now_us() - t1) * 1e-3;
-            method = up.rebuilt ? "rebuild" : "refit";
+            method = !up.moved ? "none" : up.rebuilt ? "rebuild" : "refit";
             refit_sah = up.refit_sah;
+            moved = up.moved > 0;
         }
         double t2 = rt_cli_now_us();
         r.frame.frame = index; /* keys the random numbers, as --frame K alone does */
@@ -598,7 +606,7 @@ int rt_cmd_render(int argc, char **argv)
         uint64_t upload = 0;
         rt_cpu_images_free(&img);
         if (st == RT_OK)
-            st = render_frame(&o, &r, &be, accel, rdata, &frame, &img, &upload);
+            st = render_frame(&o, &r, &be, accel, rdata, &frame, moved, &img, &upload);
         if (st != RT_OK)
             break;
         total_ms += img.total_ms;

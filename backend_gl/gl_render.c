@@ -60,6 +60,7 @@ struct rt_gl_renderer {
     uint32_t spp_per_dispatch; /* 0: all paths in one dispatch; shrinks when the loop guard trips */
     int spp_fixed;             /* set by RT_GL_SPP_PER_DISPATCH: never changed */
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
+    uint64_t uploaded;         /* bytes sent to the GPU since the last rt_gl_renderer_take_uploaded */
 };
 
 static void destroy_images(rt_gl_renderer *r)
@@ -144,7 +145,22 @@ uint64_t rt_gl_renderer_scene_bytes(const rt_gl_renderer *r) { return r->scene_b
 static rt_status upload(rt_gl_renderer *r, int b, uint64_t bytes, const void *data)
 {
     r->scene_bytes += bytes;
+    r->uploaded += data ? bytes : 0u;
     return rt_gl_buffer_create(r->gl, g_buf_names[b], bytes, data, &r->buf[b]);
+}
+
+/* Part of an existing buffer. */
+static rt_status upload_part(rt_gl_renderer *r, int b, uint64_t offset, uint64_t bytes, const void *data)
+{
+    r->uploaded += bytes;
+    return rt_gl_buffer_upload(r->gl, &r->buf[b], offset, bytes, data);
+}
+
+uint64_t rt_gl_renderer_take_uploaded(rt_gl_renderer *r)
+{
+    uint64_t n = r->uploaded;
+    r->uploaded = 0;
+    return n;
 }
 
 rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd)
@@ -182,12 +198,11 @@ rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, con
     if (st == RT_OK)
         st = upload(r, BUF_VFLOATS, vf, NULL);
     if (st == RT_OK)
-        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], 0, rd->positions_bytes, rd->positions);
+        st = upload_part(r, BUF_VFLOATS, 0, rd->positions_bytes, rd->positions);
     if (st == RT_OK)
-        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], rd->positions_bytes, rd->normals_bytes, rd->normals);
+        st = upload_part(r, BUF_VFLOATS, rd->positions_bytes, rd->normals_bytes, rd->normals);
     if (st == RT_OK)
-        st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_VFLOATS], (uint64_t)rd->positions_bytes + rd->normals_bytes,
-                                 rd->uvs_bytes, rd->uvs);
+        st = upload_part(r, BUF_VFLOATS, (uint64_t)rd->positions_bytes + rd->normals_bytes, rd->uvs_bytes, rd->uvs);
     if (st == RT_OK && rd->num_emitters)
         st = upload(r, BUF_EMITTERS, rd->emitters_bytes, rd->emitters);
     r->bases.positions = 0;
@@ -199,6 +214,35 @@ rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, con
     }
     r->have_scene = 1;
     return RT_OK;
+}
+
+rt_status rt_gl_renderer_update_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd,
+                                      const rt_gl_scene_change *ch)
+{
+    uint32_t num_nodes;
+    const RtNode *nodes = rt_accel_kernel_nodes(accel, &num_nodes);
+    /* anything but moved instances in a two-level accel of the uploaded shape: everything again */
+    if (!r->have_scene || ch->everything || accel->flat || r->buf[BUF_NODES].size != (uint64_t)num_nodes * sizeof(RtNode) ||
+        r->buf[BUF_INSTANCES].size != (uint64_t)accel->num_instances * sizeof(RtInstance) ||
+        r->buf[BUF_TRIS].size != (uint64_t)accel->num_tris * sizeof(RtTri) ||
+        (rd->num_emitters && r->buf[BUF_EMITTERS].size != rd->emitters_bytes))
+        return rt_gl_renderer_set_scene(r, accel, rd);
+    rt_status st = RT_OK;
+    if (ch->instances) {
+        st = upload_part(r, BUF_INSTANCES, 0, r->buf[BUF_INSTANCES].size, accel->instances);
+        if (st == RT_OK)
+            st = upload_part(r, BUF_HEADER, 0, sizeof accel->header, &accel->header);
+        /* the scene tree's nodes in each rope-order copy (the mesh trees stay) */
+        const uint32_t copies = num_nodes / (accel->num_nodes ? accel->num_nodes : 1u);
+        for (uint32_t o = 0; o < copies && st == RT_OK; ++o) {
+            const uint64_t first = (uint64_t)o * accel->num_nodes + accel->header.scene_node_offset;
+            st = upload_part(r, BUF_NODES, first * sizeof(RtNode), (uint64_t)accel->header.scene_node_count * sizeof(RtNode),
+                             nodes + first);
+        }
+    }
+    if (st == RT_OK && ch->emitters && rd->num_emitters)
+        st = upload_part(r, BUF_EMITTERS, 0, rd->emitters_bytes, rd->emitters);
+    return st;
 }
 
 /* The frame's images, made again only when the size changes. */
@@ -356,6 +400,7 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
         st = rt_gl_buffer_create(r->gl, g_buf_names[BUF_CONSTS], sizeof c, &c, &r->buf[BUF_CONSTS]);
     else
         st = rt_gl_buffer_upload(r->gl, &r->buf[BUF_CONSTS], 0, sizeof c, &c);
+    r->uploaded += sizeof c;
     if (st != RT_OK)
         return st;
     for (int b = 0; b < BUF_COUNT; ++b)

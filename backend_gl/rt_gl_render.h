@@ -42,6 +42,19 @@ int rt_gl_renderer_layouts_checked(const rt_gl_renderer *r);
 
 /* Uploads the scene (replacing an earlier one). accel and rd must describe the same scene. */
 rt_status rt_gl_renderer_set_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd);
+/* What changed since the scene was uploaded, for rt_gl_renderer_update_scene. */
+typedef struct rt_gl_scene_change {
+    int everything; /* upload it all again (rt_gl_renderer_set_scene) */
+    int instances;  /* instances moved: the instance records, the header and the scene tree */
+    int emitters;   /* the emitter table (next-event estimation: world areas move with instances) */
+} rt_gl_scene_change;
+/* Per frame: only what ch names (the scene tree's nodes in every rope-order copy, never the mesh
+ * trees, triangles or render data); the whole scene instead where the accel's shape differs from
+ * the uploaded one (node, triangle, instance or emitter counts) or it is flat. */
+rt_status rt_gl_renderer_update_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd,
+                                      const rt_gl_scene_change *ch);
+/* Bytes sent to the GPU (scene data and frame constants) since the last call; resets the count. */
+uint64_t rt_gl_renderer_take_uploaded(rt_gl_renderer *r);
 /* Bytes of scene data on the GPU. */
 uint64_t rt_gl_renderer_scene_bytes(const rt_gl_renderer *r);
 

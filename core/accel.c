@@ -564,8 +564,9 @@ rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc_in, rt
 }
 
 /* The instance records of a moved scene (same instances, same meshes, new transforms). */
-static rt_status rt_accel_move_instances(rt_accel *a, const rt_scene *scene)
+static rt_status rt_accel_move_instances(rt_accel *a, const rt_scene *scene, uint32_t *moved)
 {
+    *moved = 0;
     rt_status st = rt_accel_check_scene(scene);
     if (st != RT_OK)
         return st;
@@ -580,6 +581,7 @@ static rt_status rt_accel_move_instances(rt_accel *a, const rt_scene *scene)
         a->instances[i].node_offset = keep.node_offset;
         a->instances[i].node_count = keep.node_count;
         a->instances[i].tri_offset = keep.tri_offset;
+        *moved += memcmp(&keep, &a->instances[i], sizeof keep) != 0;
     }
     return RT_OK;
 }
@@ -619,7 +621,8 @@ rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_ac
     desc.build = rt_build_desc_defaults(desc.build);
     if (a->flat)
         return rt_accel_rebuild_flat(a, scene, &desc);
-    rt_status st = rt_accel_move_instances(a, scene);
+    uint32_t moved;
+    rt_status st = rt_accel_move_instances(a, scene, &moved);
     return st == RT_OK ? rt_accel_new_scene_tree(a, scene, &desc.build) : st;
 }
 
@@ -659,21 +662,25 @@ rt_status rt_accel_update_scene(rt_accel *a, const rt_scene *scene, const rt_acc
     double t0 = rt_now_us();
     rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
     desc.build = rt_build_desc_defaults(desc.build);
-    rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN};
+    rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN, .moved = scene->num_instances};
     rt_status st;
     if (a->flat) {
         st = rt_accel_rebuild_flat(a, scene, &desc);
     } else {
-        st = rt_accel_move_instances(a, scene);
+        st = rt_accel_move_instances(a, scene, &u.moved);
         const double built = a->scene_built_sah;
-        if (st == RT_OK)
+        if (st == RT_OK && u.moved) {
             st = rt_accel_refit_scene_tree(a, scene);
-        if (st == RT_OK) {
+            if (st == RT_OK) {
+                u.refit_sah = a->scene_stats.sah;
+                u.rebuilt = !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built);
+            }
+            if (st == RT_OK && u.rebuilt)
+                st = rt_accel_new_scene_tree(a, scene, &desc.build);
+        } else if (st == RT_OK) { /* nothing moved: the tree stands as it is */
+            u.rebuilt = 0;
             u.refit_sah = a->scene_stats.sah;
-            u.rebuilt = !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built);
         }
-        if (st == RT_OK && u.rebuilt)
-            st = rt_accel_new_scene_tree(a, scene, &desc.build);
     }
     u.sah = a->scene_stats.sah;
     u.us = rt_now_us() - t0;

@@ -9,6 +9,10 @@ usage: seq_check.py CHECK ROPETRACE WORKDIR SCENE [BACKEND...]
             other; --stats has one "frames" entry per frame with its time; each EXR header
             records its own time and frame
   frame     `--frame 0` is the image without --frame, `--frame 1` is not (noise keyed by frame)
+  upload    GL: SCENE is static, the second SCENE (argument after it) moves: after the first
+            frame a static scene uploads the same few bytes every frame (the frame constants) and
+            its scene tree is left as it is ("none"); a moving one uploads more than that, far less
+            than its first frame, and refits or rebuilds
 """
 import json
 import os
@@ -96,11 +100,33 @@ def check_frame(exe, wd, scene, backends):
         check(not same(outs[0], outs[2]), be + ": --frame 1 draws other random numbers")
 
 
+def upload_frames(exe, wd, scene, tag):
+    stats = wd + "/" + tag + ".json"
+    r = run(exe, "render", scene, "--backend", "gl", *COMMON, "--frames", "3", "--fps", "2", "-o",
+            wd + "/" + tag + "_%d.exr", "--stats", stats)
+    check(r.returncode == 0, tag + ": the gl sequence renders")
+    return json.load(open(stats))["frames"] if r.returncode == 0 else []
+
+
+def check_upload(exe, wd, scene, backends):
+    static, moving = upload_frames(exe, wd, scene, "static"), upload_frames(exe, wd, backends[0], "moving")
+    if len(static) != 3 or len(moving) != 3:
+        return
+    consts = static[1]["upload_bytes"]
+    check(static[2]["upload_bytes"] == consts and 0 < consts < 1024,
+          "static: frames 1 and 2 upload %d and %d bytes (the frame constants)" % (consts, static[2]["upload_bytes"]))
+    check([f["scene_tree"]["method"] for f in static] == ["build", "none", "none"], "static: the tree is left as built")
+    for f in moving[1:]:
+        check(consts < f["upload_bytes"] < moving[0]["upload_bytes"] / 10,
+              "moving: frame %d uploads %d bytes (frame 0: %d)" % (f["frame"], f["upload_bytes"], moving[0]["upload_bytes"]))
+        check(f["scene_tree"]["method"] in ("refit", "rebuild"), "moving: frame %d updates its tree" % f["frame"])
+
+
 def main():
     name, exe, wd, scene = sys.argv[1:5]
     backends = sys.argv[5:] or ["cpu"]
     os.makedirs(wd, exist_ok=True)
-    {"alone": check_alone, "frame": check_frame}[name](exe, wd, scene, backends)
+    {"alone": check_alone, "frame": check_frame, "upload": check_upload}[name](exe, wd, scene, backends)
     print("%d failure(s)" % failures)
     return 1 if failures else 0
 

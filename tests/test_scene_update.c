@@ -63,7 +63,7 @@ static void check_frame(rt_accel *acc, const rt_scene *sc, const rt_accel_desc *
     if (st != RT_OK)
         return;
     check_scene_tree(acc, sc, what);
-    CHECK(u.rebuilt == !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built),
+    CHECK(u.moved ? u.rebuilt == !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built) : !u.rebuilt,
           "%s: %s with refit SAH %.4f against %.4f at the last build", what, u.rebuilt ? "rebuilt" : "refit",
           u.refit_sah, built);
     CHECK(u.sah == acc->scene_stats.sah && (u.rebuilt || u.sah == u.refit_sah), "%s: reported SAH", what);
