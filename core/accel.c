@@ -665,7 +665,17 @@ rt_status rt_accel_update_scene(rt_accel *a, const rt_scene *scene, const rt_acc
     rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN, .moved = scene->num_instances};
     rt_status st;
     if (a->flat) {
-        st = rt_accel_rebuild_flat(a, scene, &desc);
+        /* the instance records stay as built (no tree offsets in flat mode): compare them */
+        if (scene->num_instances == a->header.num_instances) {
+            u.moved = 0;
+            for (uint32_t i = 0; i < scene->num_instances; ++i) {
+                RtInstance now;
+                rt_fill_instance(&now, &scene->instances[i]);
+                u.moved += memcmp(&now, &a->instances[i], sizeof now) != 0;
+            }
+        }
+        u.rebuilt = u.moved > 0;
+        st = u.rebuilt ? rt_accel_rebuild_flat(a, scene, &desc) : RT_OK;
     } else {
         st = rt_accel_move_instances(a, scene, &u.moved);
         const double built = a->scene_built_sah;

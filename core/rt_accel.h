@@ -68,12 +68,11 @@ rt_status rt_accel_rebuild_scene(rt_accel *accel, const rt_scene *scene, const r
  * RT_REFIT_MAX_SAH_GROWTH times the SAH the tree had when it was last built. The rule reads only
  * the data (no clock, no thread count), so a sequence updates the same way on every machine. Both
  * give the same hits (the closest-hit rule does not depend on the visiting order); node counts may
- * differ. Where no instance moved nothing is done; a flat accel is always rebuilt. */
+ * differ. Where no instance moved nothing is done; a flat accel where one did is rebuilt whole. */
 #define RT_REFIT_MAX_SAH_GROWTH 1.5
 typedef struct rt_scene_update {
     int rebuilt;      /* 0: refit, or nothing moved */
-    uint32_t moved;   /* instances whose kernel record changed (0: the tree is left as it is; flat
-                         mode: all) */
+    uint32_t moved;   /* instances whose kernel record changed (0: the tree is left as it is) */
     double refit_sah; /* the refit tree's SAH (NaN in flat mode, where nothing is refit) */
     double sah;       /* the scene tree's SAH after the update */
     double us;        /* wall time of the update */
