@@ -16,6 +16,8 @@ if(TARGET ropetrace)
       add_test(NAME seq_gl_upload COMMAND ${RT_SEQ_CHECK} upload ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_upload
                ${RT_SHARED_DIR}/scenes/simple_instancing/SimpleInstancing.glb ${RT_TRUCK})
       set_tests_properties(seq_gl_upload PROPERTIES TIMEOUT 120)
+      # the old GL timing meaning of --frames
+      add_test(NAME seq_repeat_gl COMMAND ${RT_EXPECT} 0 ${RT_EXE} render builtin:cornell --backend gl --repeat 2 --size 16x16 --spp 1 -o ${CMAKE_BINARY_DIR}/seq_repeat.exr)
     else()
       add_test(NAME seq_alone_box COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_box ${RT_BOX} cpu)
       add_test(NAME seq_frame_key COMMAND ${RT_SEQ_CHECK} frame ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_frame builtin:cornell cpu)
