@@ -73,7 +73,8 @@ enum {
 #define RT_CLI_ANIM_HELP                                                                        \
     "  --time T          pose the glTF nodes at T seconds of the file's own timeline (rigid\n"  \
     "                    translation/rotation/scale channels; morph weights and skins not yet)\n" \
-    "  --animation K     which of the file's animations --time plays (default 0; -1: none)\n"
+    "  --animation K     which of the file's animations --time (render: --frames) plays\n"     \
+    "                    (default 0; -1: none)\n"
 #define RT_CLI_GL_OPTION                                                                        \
     {"gl-platform", required_argument, 0, RT_OPT_GL_PLATFORM},                                 \
         {"shader-dir", required_argument, 0, RT_OPT_SHADER_DIR}
