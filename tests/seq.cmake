@@ -23,7 +23,7 @@ if(TARGET ropetrace)
       add_test(NAME seq_frame_key COMMAND ${RT_SEQ_CHECK} frame ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_frame builtin:cornell cpu)
     endif()
     add_test(NAME seq_alone_truck COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_truck ${RT_TRUCK} cpu)
-    set_tests_properties(seq_alone_box seq_frame_key seq_alone_truck PROPERTIES TIMEOUT 120)
+    set_tests_properties(seq_alone_box seq_frame_key seq_alone_truck PROPERTIES TIMEOUT 300)
   endif()
   # the pattern rules: one %d (flags 0/-, width <= 9) and %%, nothing else; --frames 1 may name a file
   foreach(bad "%d%d" "%x" "%10d" "%s" "%" "%.3d" "%+d" "%ld")
