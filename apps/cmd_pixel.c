@@ -17,6 +17,7 @@
 #ifdef RT_HAVE_EXR
 #include "io/rt_exr.h"
 #endif
+
 #include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
@@ -25,34 +26,54 @@
 /* ---------------------------------------------------------------- traversal step log */
 typedef struct step {
     unsigned kind, tree, node, extra;
+    unsigned line; /* of core/kernels/traverse.h that logged it */
 } step;
-static struct {
-    int on;
-    step *v;
-    size_t n, cap;
-    int oom;
-} g_steps;
+/* defined below traverse.h, whose RtRay and RtHit a log carries */
+static void steps_push(unsigned kind, unsigned tree, unsigned node, unsigned extra, unsigned line);
 
-static void steps_push(unsigned kind, unsigned tree, unsigned node, unsigned extra)
-{
-    if (!g_steps.on || g_steps.oom)
-        return;
-    if (g_steps.n == g_steps.cap) {
-        size_t cap = g_steps.cap ? 2 * g_steps.cap : 256;
-        step *v = realloc(g_steps.v, cap * sizeof *v);
-        if (!v) {
-            g_steps.oom = 1;
-            return;
-        }
-        g_steps.v = v;
-        g_steps.cap = cap;
-    }
-    g_steps.v[g_steps.n++] = (step){kind, tree, node, extra};
-}
-
-#define RT_TRACE_EVENT(kind, tree, node, extra) steps_push(kind, tree, node, extra)
+#define RT_TRACE_EVENT(kind, tree, node, extra) steps_push(kind, tree, node, extra, __LINE__)
 #include "core/kernels/traverse.h"
 #include "core/kernels/material.h"
+
+/* One ray's log: the primary ray's, or the ray leaving one vertex of one path. */
+typedef struct steplog {
+    step *v;
+    size_t n, cap;
+    int traced; /* the ray was traced (a path may end before the vertex) */
+    RtRay ray;  /* that ray and its hit */
+    RtHit hit;
+} steplog;
+/* The logs being captured: [0] the primary ray, [1 + b] the ray leaving vertex b of path
+ * 'sample' of the explained low-res pixel (only with --bounce or --backend both). */
+static struct {
+    steplog *logs;
+    unsigned nlogs, sample;
+    int cur; /* the log being written; -1: none */
+    int oom;
+} g_cap = {NULL, 0, 0, -1, 0};
+
+static int log_push(steplog *l, step s)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? 2 * l->cap : 256;
+        step *v = realloc(l->v, cap * sizeof *v);
+        if (!v)
+            return -1;
+        l->v = v;
+        l->cap = cap;
+    }
+    l->v[l->n++] = s;
+    return 0;
+}
+
+static void steps_push(unsigned kind, unsigned tree, unsigned node, unsigned extra, unsigned line)
+{
+    if (g_cap.cur < 0 || g_cap.oom)
+        return;
+    if (log_push(&g_cap.logs[g_cap.cur], (step){kind, tree, node, extra, line}))
+        g_cap.oom = 1;
+}
+
 
 /* ---------------------------------------------------------------- output: text or JSON
  * One emitter for both: nested objects and arrays of key/value pairs. JSON gets commas and
@@ -239,6 +260,9 @@ static void path_close_bounce(void)
 static void path_scatter(unsigned s, unsigned b, const RtShadePoint *sp, float ul,
                          const RtBsdfSample *bs, vec3 w, vec3 thr)
 {
+    /* the ray leaving this vertex is traced next (indirect.h), after nothing else is */
+    if (g_path.on && s == g_cap.sample && 1u + b < g_cap.nlogs)
+        g_cap.cur = (int)(1u + b);
     if (!path_shown(s))
         return;
     path_open_sample(s);
@@ -266,6 +290,13 @@ static void path_scatter(unsigned s, unsigned b, const RtShadePoint *sp, float u
 static void path_segment(unsigned s, unsigned b, RtRay ray, RtHit hit, vec3 le, vec3 radiance)
 {
     (void)b;
+    if (g_cap.cur > 0) {
+        steplog *l = &g_cap.logs[g_cap.cur];
+        l->traced = 1;
+        l->ray = ray;
+        l->hit = hit;
+        g_cap.cur = -1;
+    }
     if (!path_shown(s))
         return;
     em_ray("ray", ray);
@@ -278,6 +309,8 @@ static void path_segment(unsigned s, unsigned b, RtRay ray, RtHit hit, vec3 le, 
 
 static void path_end(unsigned s, vec3 radiance)
 {
+    if (g_cap.cur > 0)
+        g_cap.cur = -1; /* the path ended before the logged vertex's ray */
     if (!path_shown(s))
         return;
     path_open_sample(s);
@@ -297,7 +330,8 @@ static void path_end(unsigned s, vec3 radiance)
 #include "core/kernels/compose.h"
 
 /* ---------------------------------------------------------------- options */
-enum { OPT_PIXEL = RT_OPT_FIRST_FRAME_LOCAL, OPT_SAMPLE, OPT_JSON, OPT_STEPS, OPT_COMPARE };
+enum { OPT_PIXEL = RT_OPT_FIRST_FRAME_LOCAL, OPT_SAMPLE, OPT_JSON, OPT_STEPS, OPT_COMPARE, OPT_BOUNCE, OPT_BACKEND };
+enum { BACKEND_CPU, BACKEND_GL, BACKEND_BOTH };
 
 
 void rt_help_pixel(FILE *out)
@@ -319,6 +353,18 @@ void rt_help_pixel(FILE *out)
             "  --upsample MODE       scale 2 only: nearest | bilinear | joint-bilateral (default)\n"
             "  --seed S              random seed (default 0)\n"
             "  --sample K            print only indirect sample K (all are still computed)\n"
+            "  --bounce B            also the ray leaving vertex B (0: the primary hit) of path K\n"
+            "                        (--sample, default 0): ray, hit, statistics, --steps\n"
+            "  --backend cpu|gl|both cpu (default): the kernels in C; gl: the same frame on the GL\n"
+            "                        backend through its step-log variant (the primary ray's and\n"
+            "                        --bounce's steps, the pixel's pass values); both: run both and\n"
+            "                        print \"identical\" or the first differing traversal step\n"
+            "                        (of the primary ray and of every bounce of path K) with both\n"
+            "                        sides' inputs and kernel line, and the pass values; exit 1 if\n"
+            "                        anything differs. gl and both use the fixed rope order (gl's\n"
+            "                        default) unless --rope-order is given\n"
+            "  --gl-platform P       gl, both: osmesa (default; $RT_GL_PLATFORM overrides) | egl\n"
+            RT_CLI_SHADER_DIR_HELP
             RT_CLI_CAMERA_HELP
             "  --env R,G,B           uniform environment radiance (default as render's: black\n"
             "                        with an emitter, else 1,1,1 with a warning)\n"
@@ -337,6 +383,9 @@ typedef struct pixel_opts {
     unsigned long x, y;
     int have_pixel;
     long sample;
+    long bounce;           /* --bounce B, or -1 */
+    unsigned log_sample;   /* the path whose bounce rays are logged: --sample K, else 0 */
+    int backend;           /* BACKEND_* */
     int json, steps;
     const char *compare;
 } pixel_opts;
@@ -367,7 +416,12 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
                                          {"json", no_argument, 0, OPT_JSON},
                                          {"steps", no_argument, 0, OPT_STEPS},
                                          {"compare", required_argument, 0, OPT_COMPARE},
+                                         {"bounce", required_argument, 0, OPT_BOUNCE},
+                                         {"backend", required_argument, 0, OPT_BACKEND},
+                                         RT_CLI_GL_OPTION,
                                          {0, 0, 0, 0}};
+    unsigned long bounce = 0;
+    int have_bounce = 0;
     unsigned long sample = 0;
     int have_sample = 0;
     int c;
@@ -381,6 +435,28 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
         case OPT_SAMPLE:
             bad = rt_cli_parse_uint("pixel", "--sample", optarg, 0, 1u << 20, &sample);
             have_sample = 1;
+            break;
+        case OPT_BOUNCE:
+            bad = rt_cli_parse_uint("pixel", "--bounce", optarg, 0, 1u << 20, &bounce);
+            have_bounce = 1;
+            break;
+        case OPT_BACKEND:
+            if (!strcmp(optarg, "cpu"))
+                p->backend = BACKEND_CPU;
+#ifdef RT_HAVE_GL
+            else if (!strcmp(optarg, "gl"))
+                p->backend = BACKEND_GL;
+            else if (!strcmp(optarg, "both"))
+                p->backend = BACKEND_BOTH;
+#endif
+            else
+                return rt_cli_usage("pixel", "--backend: '%s' is not available here (cpu%s)", optarg,
+#ifdef RT_HAVE_GL
+                                    ", gl, both"
+#else
+                                    ""
+#endif
+                );
             break;
         case OPT_JSON: p->json = 1; break;
         case OPT_STEPS: p->steps = 1; break;
@@ -415,6 +491,16 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
         return rt_cli_usage("pixel", "--sample %lu: there are %lu samples (0..%lu)", sample, fa->spp,
                             fa->spp - 1);
     p->sample = have_sample ? (long)sample : -1;
+    p->log_sample = have_sample ? (unsigned)sample : 0u;
+    if (have_bounce && bounce >= fa->bounces)
+        return rt_cli_usage("pixel", "--bounce %lu: a path has %lu bounce ray%s (0..%lu)", bounce, fa->bounces,
+                            fa->bounces == 1 ? "" : "s", fa->bounces ? fa->bounces - 1 : 0);
+    p->bounce = have_bounce ? (long)bounce : -1;
+    if (p->backend == BACKEND_CPU && (o->gl_platform || o->shader_dir))
+        return rt_cli_usage("pixel", "%s has no effect on the cpu backend (give --backend gl or both)",
+                            o->gl_platform ? "--gl-platform" : "--shader-dir");
+    if (p->backend == BACKEND_BOTH && p->compare)
+        return rt_cli_usage("pixel", "--compare needs one backend (cpu or gl), not both");
     return 0;
 }
 
@@ -432,84 +518,204 @@ static RtRayPre inst_ray(const RtKernelData *kd, RtRay ray, unsigned inst)
     return rt_ray_prepare(rt_w2o(kd, inst, ray.org, true), rt_w2o(kd, inst, ray.dir, false));
 }
 
-/* Replays the log of one closest-hit query: the box decisions are the logged ones; the slab
- * interval (before the conservative widening) and the triangle results are recomputed with the
- * kernel's own functions on the same inputs, so they are the values the traversal saw. Returns
- * the number of node visits (miss + inner + leaf steps). */
-static unsigned print_steps(const RtKernelData *kd, RtRay ray)
+/* Replaying a log: the box decisions are the logged ones; the slab interval (before the
+ * conservative widening) and the triangle results are recomputed with the kernel's own
+ * functions on the same inputs, so they are the values the traversal saw. The state is what the
+ * traversal carried from step to step: the ray in the current tree's space and the t interval.
+ * A log may hold two queries: rt_trace_spawned traces again from just past a hit on the
+ * triangle the ray left (spawn.h); the second starts at the scene root again. */
+typedef struct replay {
+    RtRay ray;
+    RtRayPre wr, r; /* world space, the current mesh tree's space */
+    float tmin, tmax;
+    unsigned query; /* 0, or 1 in rt_trace_spawned's second query */
+} replay;
+
+static replay replay_start(RtRay ray)
 {
-    RtRayPre wr = rt_ray_prepare(ray.org, ray.dir);
-    RtRayPre r = wr;
-    float tmax = ray.tmax;
-    unsigned visits = 0;
-    em_open("steps", 1, 0);
-    for (size_t i = 0; i < g_steps.n; ++i) {
-        const step *s = &g_steps.v[i];
-        if (s->kind == RT_EV_HIT)
-            continue; /* reported with its tri step */
-        em_open(NULL, 0, 1);
+    replay rp;
+    rp.ray = ray;
+    rp.wr = rt_ray_prepare(ray.org, ray.dir);
+    rp.r = rp.wr;
+    rp.tmin = ray.tmin;
+    rp.tmax = ray.tmax;
+    rp.query = 0;
+    return rp;
+}
+
+static void em_slab_inputs(RtRayPre rr, const RtNode *n, vec2 sx, vec2 sy, vec2 sz)
+{
+    em_vec3("org", rr.org);
+    em_vec3("dir", rr.dir);
+    em_vec3("inv", rr.inv);
+    em_floats("bmin", n->bmin, 3);
+    em_floats("bmax", n->bmax, 3);
+    float ax[6] = {sx.x, sx.y, sy.x, sy.y, sz.x, sz.y};
+    em_floats("slabs", ax, 6);
+}
+
+/* Step i of log l: emitted (with every input of the decision when 'inputs') if emit, and the
+ * state advanced. Returns 1 for a node visit. */
+static int replay_step(const RtKernelData *kd, replay *rp, const steplog *l, size_t i, const char *key, int emit,
+                       int inputs)
+{
+    const step *s = &l->v[i];
+    int visit = 0;
+    if (s->kind == RT_EV_HIT && !inputs)
+        return 0; /* reported with its tri step */
+    if (s->tree == RT_TREE_SCENE && s->node == 0u && s->kind <= RT_EV_LEAF && i > 0) {
+        rp->tmin = rt_next_float(rp->tmax, true);
+        rp->tmax = rp->ray.tmax;
+        rp->r = rp->wr;
+        rp->query = 1;
+    }
+    if (emit) {
+        em_open(key, 0, 1);
         em_str("tree", s->tree == RT_TREE_SCENE ? "scene" : "mesh");
         if (s->tree != RT_TREE_SCENE)
             em_uint("inst", s->tree);
         em_uint("node", s->node);
-        if (s->kind <= RT_EV_LEAF) {
-            ++visits;
-            RtRayPre rr = s->tree == RT_TREE_SCENE ? wr : r;
-            RtNode n = RT_NODE(kd, tree_base(kd, s->tree) + s->node);
+    }
+    if (s->kind <= RT_EV_LEAF) {
+        visit = 1;
+        RtRayPre rr = s->tree == RT_TREE_SCENE ? rp->wr : rp->r;
+        RtNode n = RT_NODE(kd, tree_base(kd, s->tree) + s->node);
+        vec2 sx = rt_slab_axis(n.bmin[0], n.bmax[0], rr.org.x, rr.dir.x, rr.inv.x, rr.zero_axis);
+        vec2 sy = rt_slab_axis(n.bmin[1], n.bmax[1], rr.org.y, rr.dir.y, rr.inv.y, rr.zero_axis);
+        vec2 sz = rt_slab_axis(n.bmin[2], n.bmax[2], rr.org.z, rr.dir.z, rr.inv.z, rr.zero_axis);
+        if (emit) {
             em_str("step", "visit");
+            if (rp->query && s->node == 0u && s->tree == RT_TREE_SCENE)
+                em_str("query", "again past the hit on the triangle the ray left");
             em_str("kind", n.leaf ? "leaf" : "inner");
-            vec2 sx = rt_slab_axis(n.bmin[0], n.bmax[0], rr.org.x, rr.dir.x, rr.inv.x, rr.zero_axis);
-            vec2 sy = rt_slab_axis(n.bmin[1], n.bmax[1], rr.org.y, rr.dir.y, rr.inv.y, rr.zero_axis);
-            vec2 sz = rt_slab_axis(n.bmin[2], n.bmax[2], rr.org.z, rr.dir.z, rr.inv.z, rr.zero_axis);
             em_str("box", s->kind == RT_EV_MISS ? "miss" : "hit");
             em_float("tnear", rt_maxf(rt_maxf(sx.x, sy.x), sz.x));
             em_float("tfar", rt_minf(rt_minf(sx.y, sy.y), sz.y));
-            em_float("tmax", tmax);
+            if (inputs)
+                em_float("tmin", rp->tmin);
+            em_float("tmax", rp->tmax);
             if (s->kind == RT_EV_MISS)
                 em_uint("next", s->extra);
             if (s->kind == RT_EV_LEAF) {
                 em_uint("first", s->extra >> RT_LEAF_COUNT_BITS);
                 em_uint("count", s->extra & RT_LEAF_COUNT_MASK);
             }
-        } else if (s->kind == RT_EV_INSTANCE) {
-            const RtInstance *in = &RT_INSTANCE(kd, s->extra);
+            if (inputs)
+                em_slab_inputs(rr, &n, sx, sy, sz);
+        }
+    } else if (s->kind == RT_EV_INSTANCE) {
+        const RtInstance *in = &RT_INSTANCE(kd, s->extra);
+        rp->r = inst_ray(kd, rp->ray, s->extra);
+        if (emit) {
             em_str("step", "instance");
             em_uint("enter", s->extra);
-            r = inst_ray(kd, ray, s->extra);
             if (in->flags & RT_INST_IDENTITY) {
                 em_str("transform", "identity");
             } else {
                 em_floats("object_to_world", in->object_to_world, 12);
-                em_vec3("object_org", r.org);
-                em_vec3("object_dir", r.dir);
-                if (rt_v3_tiny(r.dir))
+                em_vec3("object_org", rp->r.org);
+                em_vec3("object_dir", rp->r.dir);
+                if (rt_v3_tiny(rp->r.dir))
                     em_str("skipped", "direction maps to zero");
             }
             if (in->flags & RT_INST_FLAT)
                 em_str("flat", "yes");
-        } else if (s->kind == RT_EV_TRI) {
-            uint ti = s->extra;
-            vec3 v0 = make_vec3(RT_TRI(kd, ti).v0[0], RT_TRI(kd, ti).v0[1], RT_TRI(kd, ti).v0[2]);
-            vec3 v1 = make_vec3(RT_TRI(kd, ti).v1[0], RT_TRI(kd, ti).v1[1], RT_TRI(kd, ti).v1[2]);
-            vec3 v2 = make_vec3(RT_TRI(kd, ti).v2[0], RT_TRI(kd, ti).v2[1], RT_TRI(kd, ti).v2[2]);
-            vec3 tuv = make_vec3(0.0f, 0.0f, 0.0f);
-            int accepted = i + 1 < g_steps.n && g_steps.v[i + 1].kind == RT_EV_HIT;
+        }
+    } else if (s->kind == RT_EV_TRI) {
+        uint ti = s->extra;
+        vec3 v0 = make_vec3(RT_TRI(kd, ti).v0[0], RT_TRI(kd, ti).v0[1], RT_TRI(kd, ti).v0[2]);
+        vec3 v1 = make_vec3(RT_TRI(kd, ti).v1[0], RT_TRI(kd, ti).v1[1], RT_TRI(kd, ti).v1[2]);
+        vec3 v2 = make_vec3(RT_TRI(kd, ti).v2[0], RT_TRI(kd, ti).v2[1], RT_TRI(kd, ti).v2[2]);
+        vec3 tuv = make_vec3(0.0f, 0.0f, 0.0f);
+        int accepted = i + 1 < l->n && l->v[i + 1].kind == RT_EV_HIT;
+        int hit = rt_intersect_tri(rp->r, v0, v1, v2, rp->tmin, rp->tmax, &tuv);
+        if (emit) {
             em_str("step", "tri");
             em_uint("tri", ti);
             em_uint("prim", RT_TRI(kd, ti).prim);
-            if (rt_intersect_tri(r, v0, v1, v2, ray.tmin, tmax, &tuv)) {
+            if (hit) {
                 em_float("t", tuv.x);
                 em_float("u", tuv.y);
                 em_float("v", tuv.z);
                 em_str("result", accepted ? "closest so far" : "hit, not closer");
-                if (accepted)
-                    tmax = tuv.x;
             } else {
                 em_str("result", "miss");
             }
+            if (inputs) {
+                em_vec3("org", rp->r.org);
+                em_vec3("dir", rp->r.dir);
+                em_vec3("v0", v0);
+                em_vec3("v1", v1);
+                em_vec3("v2", v2);
+                em_float("tmin", rp->tmin);
+                em_float("tmax", rp->tmax);
+            }
         }
-        em_close(0);
+        if (hit && accepted)
+            rp->tmax = tuv.x;
+    } else if (s->kind == RT_EV_HIT && emit) {
+        em_str("step", "hit");
+        em_uint("prim", s->extra);
     }
+    if (emit && inputs) {
+        char where[64];
+        snprintf(where, sizeof where, "core/kernels/traverse.h:%u", s->line);
+        em_str("source", where);
+    }
+    if (emit)
+        em_close(0);
+    return visit;
+}
+
+/* What RtTraceStats would have counted for the logged ray (every visit is one slab test). */
+static RtTraceStats log_stats(const steplog *l)
+{
+    RtTraceStats ts = {0, 0, 0};
+    for (size_t i = 0; i < l->n; ++i) {
+        ts.nodes += l->v[i].kind <= RT_EV_LEAF;
+        ts.tris += l->v[i].kind == RT_EV_TRI;
+    }
+    ts.boxes = ts.nodes;
+    return ts;
+}
+
+static void em_stats(RtTraceStats ts)
+{
+    em_open("stats", 0, 1);
+    em_uint("nodes", ts.nodes);
+    em_uint("boxes", ts.boxes);
+    em_uint("tris", ts.tris);
+    em_close(0);
+}
+
+static unsigned print_steps(const RtKernelData *kd, const steplog *l);
+
+/* --bounce B: the ray leaving vertex B of the chosen path, its hit and its steps. */
+static void em_bounce(const RtKernelData *kd, const pixel_opts *p, const steplog *l)
+{
+    em_open("bounce", 0, 0);
+    em_uint("sample", p->log_sample);
+    em_uint("vertex", (unsigned)p->bounce);
+    if (!l->traced) {
+        em_str("note", "the path ended before this vertex: no ray");
+    } else {
+        em_ray("ray", l->ray);
+        em_hit("hit", l->hit);
+        em_stats(log_stats(l));
+        if (p->steps)
+            em_uint("step_nodes", print_steps(kd, l));
+    }
+    em_close(0);
+}
+
+/* The whole log, as the steps array. Returns the number of node visits (miss + inner + leaf). */
+static unsigned print_steps(const RtKernelData *kd, const steplog *l)
+{
+    replay rp = replay_start(l->ray);
+    unsigned visits = 0;
+    em_open("steps", 1, 0);
+    for (size_t i = 0; i < l->n; ++i)
+        visits += (unsigned)replay_step(kd, &rp, l, i, NULL, 1, 0);
     em_close(1);
     return visits;
 }
@@ -578,23 +784,23 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     /* primary ray: traced once more with the log on (the G-buffer kernel below traces it again) */
     RtRay ray = rt_camera_ray(*f, x, y);
     RtTraceStats ts = {0, 0, 0};
-    g_steps.on = 1;
+    steplog *pl = &g_cap.logs[0];
+    g_cap.cur = 0;
     RtHit hit = rt_trace_closest(kd, ray, &ts);
-    g_steps.on = 0;
-    if (g_steps.oom) {
+    g_cap.cur = -1;
+    pl->traced = 1;
+    pl->ray = ray;
+    pl->hit = hit;
+    if (g_cap.oom) {
         *st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for the step log");
         return make_vec4(0, 0, 0, 0);
     }
     em_open("primary", 0, 0);
     em_ray("ray", ray);
     em_hit("hit", hit);
-    em_open("stats", 0, 1);
-    em_uint("nodes", ts.nodes);
-    em_uint("boxes", ts.boxes);
-    em_uint("tris", ts.tris);
-    em_close(0);
+    em_stats(ts);
     if (p->steps) {
-        unsigned visits = print_steps(kd, ray);
+        unsigned visits = print_steps(kd, pl);
         em_uint("step_nodes", visits);
         if (visits != ts.nodes)
             *st = rt_fail(RT_ERR_RUNTIME, "pixel: the step log has %u node visits, the stats %u",
@@ -638,6 +844,12 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     im->lowres[(size_t)lyp * f->lo_width + lxp] = ind;
     em_vec4("value", ind);
     em_close(0);
+    if (g_cap.oom) {
+        *st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for the step log");
+        return make_vec4(0, 0, 0, 0);
+    }
+    if (p->bounce >= 0)
+        em_bounce(kd, p, &g_cap.logs[1 + p->bounce]);
     for (uint32_t ly = ly0; ly <= ly1; ++ly)
         for (uint32_t lx = lx0; lx <= lx1; ++lx)
             if (lx != lxp || ly != lyp)
@@ -679,6 +891,145 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     return c;
 }
 
+#ifdef RT_HAVE_GL
+/* here, not at the top: it includes traverse.h, which must see this file's RT_TRACE_EVENT first */
+#include "backend_gl/rt_gl_debug.h"
+
+/* A GL traversal log holds this many events at most (4 MiB); more is an error, never a cut log. */
+#define GL_LOG_CAP (1u << 18)
+
+/* The frame on GL through the step-log variant: logs[0] the camera ray of (x, y), logs[1 + b]
+ * the ray leaving vertex b of path log_sample of its low-res pixel; img the pass images. */
+static rt_status run_gl(const rt_cli_opts *o, const rt_accel *accel, const rt_render_data *rd, const RtFrame *f,
+                        const pixel_opts *p, steplog *logs, unsigned nlogs, rt_cpu_images *img)
+{
+    rt_gl_debug_target t[1 + 64];
+    rt_gl_debug_log gl[1 + 64];
+    if (nlogs > 1 + 64)
+        return rt_fail(RT_ERR_INPUT, "pixel: --backend gl logs at most 64 bounces (--bounces %u)", f->bounces);
+    for (unsigned i = 0; i < nlogs; ++i) {
+        t[i].pass = i == 0 ? RT_PASS_GBUFFER : RT_PASS_INDIRECT;
+        t[i].x = i == 0 ? (uint32_t)p->x : (uint32_t)p->x / f->scale;
+        t[i].y = i == 0 ? (uint32_t)p->y : (uint32_t)p->y / f->scale;
+        t[i].sample = p->log_sample;
+        t[i].bounce = i == 0 ? 0u : i - 1u;
+    }
+    rt_gl_render_run run = {(rt_gl_platform)o->gl_platform, 1u, 0u, o->quiet};
+    rt_status st = rt_gl_debug_run(&run, accel, rd, f, t, nlogs, GL_LOG_CAP, gl, img);
+    for (unsigned i = 0; i < nlogs && st == RT_OK; ++i) {
+        if (gl[i].count > gl[i].stored)
+            st = rt_fail(RT_ERR_RUNTIME, "pixel: the GL step log of %s overflowed: %u events, room for %u",
+                         i ? "a bounce ray" : "the primary ray", gl[i].count, gl[i].stored);
+        else if (!gl[i].found)
+            st = rt_fail(RT_ERR_RUNTIME, "pixel: the GL %s pass never ran the logged invocation",
+                         i ? "indirect" : "G-buffer");
+        for (uint32_t k = 0; k < gl[i].stored && st == RT_OK; ++k)
+            if (log_push(&logs[i], (step){gl[i].ev[k][0] & 0xFFu, gl[i].ev[k][1], gl[i].ev[k][2], gl[i].ev[k][3],
+                                          gl[i].ev[k][0] >> 8}))
+                st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for the step log");
+        logs[i].traced = i == 0 || gl[i].traced;
+        logs[i].ray = i == 0 ? rt_camera_ray(*f, (uint32_t)p->x, (uint32_t)p->y) : gl[i].ray;
+        logs[i].hit = i == 0 ? rt_gbuffer_hit(img->gbuf[(size_t)p->y * f->width + p->x]) : gl[i].hit;
+    }
+    for (unsigned i = 0; i < nlogs; ++i)
+        rt_gl_debug_log_free(&gl[i]);
+    return st;
+}
+
+/* --backend gl: what GL computed for the pixel, in the CPU's format (the sections GL has). */
+static vec4 explain_gl(const RtKernelData *kd, const RtFrame *f, const pixel_opts *p, const steplog *logs,
+                       const rt_cpu_images *img)
+{
+    const size_t xy = (size_t)p->y * f->width + p->x;
+    em_open("primary", 0, 0);
+    em_ray("ray", logs[0].ray);
+    em_hit("hit", logs[0].hit);
+    em_stats(log_stats(&logs[0]));
+    if (p->steps)
+        em_uint("step_nodes", print_steps(kd, &logs[0]));
+    em_close(0);
+    em_texel(&img->gbuf[xy]);
+    const uint32_t lxp = (uint32_t)p->x / f->scale, lyp = (uint32_t)p->y / f->scale;
+    em_open("indirect", 0, 0);
+    em_pair("lowres_pixel", lxp, lyp);
+    em_vec4("value", img->lowres[(size_t)lyp * f->lo_width + lxp]);
+    em_close(0);
+    if (p->bounce >= 0)
+        em_bounce(kd, p, &logs[1 + p->bounce]);
+    em_open("upsample", 0, 0);
+    em_vec4("value", img->upsampled[xy]);
+    em_close(0);
+    em_vec4("compose", img->color[xy]);
+    return img->color[xy];
+}
+
+/* One log of both backends: "identical", or the first differing event with both sides' state. */
+static int compare_log(const RtKernelData *kd, const char *key, const steplog *c, const steplog *g)
+{
+    size_t k = 0;
+    while (k < c->n && k < g->n && c->v[k].kind == g->v[k].kind && c->v[k].tree == g->v[k].tree &&
+           c->v[k].node == g->v[k].node && c->v[k].extra == g->v[k].extra)
+        ++k;
+    const int rays = c->traced == g->traced && (!c->traced || !memcmp(&c->ray, &g->ray, sizeof c->ray));
+    const int hits = !c->traced || !memcmp(&c->hit, &g->hit, sizeof c->hit);
+    em_open(key, 0, 0);
+    if (k == c->n && k == g->n && rays && hits) {
+        em_str("result", "identical");
+        em_uint("events", (unsigned)k);
+        em_close(0);
+        return 0;
+    }
+    em_str("result", "DIFFERENT");
+    if (!rays) {
+        em_str("first", "the ray itself");
+        em_ray("cpu_ray", c->ray);
+        em_ray("gl_ray", g->ray);
+    }
+    if (k < c->n || k < g->n) {
+        em_uint("event", (unsigned)k);
+        const steplog *side[2] = {c, g};
+        const char *name[2] = {"cpu", "gl"};
+        for (int i = 0; i < 2; ++i) {
+            if (k >= side[i]->n) {
+                char what[64];
+                snprintf(what, sizeof what, "the log ends (%zu events)", side[i]->n);
+                em_str(name[i], what);
+                continue;
+            }
+            replay rp = replay_start(side[i]->ray);
+            for (size_t j = 0; j < k; ++j)
+                replay_step(kd, &rp, side[i], j, NULL, 0, 0);
+            replay_step(kd, &rp, side[i], k, name[i], 1, 1);
+        }
+    }
+    em_hit("cpu_hit", c->hit);
+    em_hit("gl_hit", g->hit);
+    em_close(0);
+    return 1;
+}
+
+/* The pixel's values on both: the G-buffer texel, its low-res indirect, upsampled, composed. */
+static int compare_values(const RtFrame *f, const pixel_opts *p, const images *im, vec4 cpu_color,
+                          const rt_cpu_images *img)
+{
+    const size_t xy = (size_t)p->y * f->width + p->x;
+    const size_t lo = (size_t)(p->y / f->scale) * f->lo_width + p->x / f->scale;
+    const char *names[4] = {"gbuffer", "indirect", "upsample", "compose"};
+    const void *cv[4] = {&im->gbuf[xy], &im->lowres[lo], &im->upsampled[xy], &cpu_color};
+    const void *gv[4] = {&img->gbuf[xy], &img->lowres[lo], &img->upsampled[xy], &img->color[xy]};
+    const size_t sz[4] = {sizeof(RtGBufferTexel), sizeof(vec4), sizeof(vec4), sizeof(vec4)};
+    int differ = 0;
+    em_open("values", 0, 1);
+    for (int i = 0; i < 4; ++i) {
+        int d = memcmp(cv[i], gv[i], sz[i]) != 0;
+        differ |= d;
+        em_str(names[i], d ? "DIFFERENT" : "identical");
+    }
+    em_close(0);
+    return differ;
+}
+#endif
+
 static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, const pixel_opts *p,
                         const RtFrame *f, const rt_cli_frame_info *info)
 {
@@ -691,6 +1042,13 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    p->x, p->y, f->width, f->height, f->spp, f->bounces, f->scale,
                    rt_cli_upsample_names[f->upsample], f->seed, p->sample);
     rt_cli_frame_info_json(j, f, info);
+    if (p->bounce >= 0)
+        rt_json_printf(j, ", \"bounce\": %ld", p->bounce);
+    if (p->backend != BACKEND_CPU)
+        rt_json_printf(j, ", \"backend\": \"%s\", \"rope_order\": \"%s\"", p->backend == BACKEND_GL ? "gl" : "both",
+                       o->accel.rope_order == RT_ROPE_FIXED       ? "fixed"
+                       : o->accel.rope_order == RT_ROPE_DIRECTION ? "direction"
+                                                                  : "area");
     rt_json_printf(j, ", \"builder\": \"%s\", \"max_leaf\": %u, \"flatten\": %d}",
                    rt_builder_name(o->accel.build.builder), rt_build_desc_defaults(o->accel.build).max_leaf,
                    (int)o->accel.flatten);
@@ -728,7 +1086,7 @@ int rt_cmd_pixel(int argc, char **argv)
 {
     rt_cli_opts o;
     rt_cli_opts_init(&o, "pixel");
-    pixel_opts p = {.sample = -1};
+    pixel_opts p = {.sample = -1, .bounce = -1};
     rt_cli_frame_args_init(&p.frame);
     const char *scene_path = NULL;
     int pr = parse_args(argc, argv, &o, &p, &scene_path);
@@ -738,13 +1096,20 @@ int rt_cmd_pixel(int argc, char **argv)
     }
     if (pr > 0)
         return pr;
+    rt_cli_default_rope_order(&o, p.backend != BACKEND_CPU);
+    if (p.backend != BACKEND_CPU && (pr = rt_cli_choose_shaders(&o)) != 0)
+        return pr;
 
     rt_scene *scene = NULL;
     rt_accel *accel = NULL;
     rt_render_data *rdata = NULL;
     images im = {0};
     rt_json cfg = {0};
-    int differ = 0;
+    int differ = 0, backends_differ = 0;
+    steplog *gl_logs = NULL;
+#ifdef RT_HAVE_GL
+    rt_cpu_images gl_img = {0};
+#endif
     RtFrame frame;
     rt_cli_frame_info info;
     rt_status st = rt_cli_load_accel(&o, scene_path, &scene, &accel, &rdata, NULL);
@@ -760,10 +1125,18 @@ int rt_cmd_pixel(int argc, char **argv)
         im.lowres = calloc((size_t)frame.lo_width * frame.lo_height, sizeof *im.lowres);
         im.rows = frame.scale == 2u ? calloc((size_t)frame.width * frame.lo_height, sizeof *im.rows) : NULL;
         im.upsampled = frame.scale == 2u ? calloc(full, sizeof *im.upsampled) : im.lowres;
-        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale == 2u && !im.rows))
+        g_cap.nlogs = 1u + (p.bounce >= 0 || p.backend == BACKEND_BOTH ? frame.bounces : 0u);
+        g_cap.sample = p.log_sample;
+        g_cap.logs = calloc(g_cap.nlogs, sizeof *g_cap.logs);
+        gl_logs = calloc(g_cap.nlogs, sizeof *gl_logs);
+        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale == 2u && !im.rows) || !g_cap.logs || !gl_logs)
             st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for a %ux%u frame", frame.width,
                          frame.height);
     }
+#ifdef RT_HAVE_GL
+    if (st == RT_OK && p.backend != BACKEND_CPU)
+        st = run_gl(&o, accel, rdata, &frame, &p, gl_logs, g_cap.nlogs, &gl_img);
+#endif
     if (st == RT_OK) {
         g_em.json = p.json;
         em_open(NULL, 0, 0);
@@ -776,9 +1149,42 @@ int rt_cmd_pixel(int argc, char **argv)
                            frame.height, frame.spp, frame.bounces, frame.scale,
                            rt_cli_upsample_names[frame.upsample], frame.seed);
         }
+        if (p.backend != BACKEND_CPU)
+            em_str("backend", p.backend == BACKEND_GL ? "gl" : "both (cpu and gl)");
         RtRenderData view = rt_render_data_view(rdata);
         RtKernelData kd = rt_accel_kernel_data(accel);
-        vec4 c = explain(&kd, &view, &frame, &p, &im, &st);
+        vec4 c = make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
+        if (p.backend == BACKEND_CPU) {
+            c = explain(&kd, &view, &frame, &p, &im, &st);
+        }
+#ifdef RT_HAVE_GL
+        else if (p.backend == BACKEND_GL) {
+            c = explain_gl(&kd, &frame, &p, gl_logs, &gl_img);
+        } else {
+            /* the CPU's explanation is computed for its logs and values, its text dropped */
+            emitter shown = g_em;
+            memset(&g_em, 0, sizeof g_em);
+            g_em.json = p.json;
+            em_open(NULL, 0, 0);
+            c = explain(&kd, &view, &frame, &p, &im, &st);
+            rt_json_free(&g_em.j);
+            g_em = shown;
+            if (st == RT_OK) {
+                backends_differ |= compare_log(&kd, "primary", &g_cap.logs[0], &gl_logs[0]);
+                em_open("bounces", 1, 0);
+                for (unsigned b = 1; b < g_cap.nlogs; ++b) {
+                    em_open(NULL, 0, 0);
+                    em_uint("sample", p.log_sample);
+                    em_uint("vertex", b - 1u);
+                    backends_differ |= compare_log(&kd, "log", &g_cap.logs[b], &gl_logs[b]);
+                    em_close(0);
+                }
+                em_close(1);
+                backends_differ |= compare_values(&frame, &p, &im, c, &gl_img);
+                em_str("result", backends_differ ? "DIFFERENT" : "identical");
+            }
+        }
+#endif
 #ifdef RT_HAVE_EXR
         if (st == RT_OK && p.compare) {
             int eq = 0;
@@ -800,7 +1206,16 @@ int rt_cmd_pixel(int argc, char **argv)
     }
     rt_json_free(&g_em.j);
     rt_json_free(&cfg);
-    free(g_steps.v);
+    for (unsigned i = 0; i < g_cap.nlogs; ++i) {
+        free(g_cap.logs[i].v);
+        if (gl_logs)
+            free(gl_logs[i].v);
+    }
+    free(g_cap.logs);
+    free(gl_logs);
+#ifdef RT_HAVE_GL
+    rt_cpu_images_free(&gl_img);
+#endif
     if (im.upsampled != im.lowres)
         free(im.upsampled);
     free(im.gbuf);
@@ -813,6 +1228,10 @@ int rt_cmd_pixel(int argc, char **argv)
         return rt_cli_fail(st);
     if (differ) {
         fprintf(stderr, "ropetrace: pixel: (%lu, %lu) differs from %s\n", p.x, p.y, p.compare);
+        return RT_EXIT_RUNTIME;
+    }
+    if (backends_differ) {
+        fprintf(stderr, "ropetrace: pixel: (%lu, %lu) differs between the cpu and gl backends\n", p.x, p.y);
         return RT_EXIT_RUNTIME;
     }
     return RT_EXIT_OK;

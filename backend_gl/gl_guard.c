@@ -3,6 +3,9 @@
  * Reading it waits for the GPU: callers read once per unit of work they can redo (a frame, a
  * ray batch, a kernel-check run), not per dispatch. */
 #include "gl_internal.h"
+#include "core/kernels/debug_log.h"
+#include <stdlib.h>
+#include <string.h>
 
 rt_status rt_gl_guard_init(rt_gl *gl)
 {
@@ -15,9 +18,15 @@ rt_status rt_gl_guard_init(rt_gl *gl)
 
 rt_status rt_gl_guard_clear(rt_gl *gl)
 {
-    const uint32_t zero = 0u;
+    const uint32_t zero[RT_DBG_RAY] = {0u};
     rt_gl_buffer_bind(gl, &gl->guard, RT_GL_GUARD_BINDING);
-    return rt_gl_buffer_upload(gl, &gl->guard, 0, sizeof zero, &zero);
+    rt_status st = rt_gl_buffer_upload(gl, &gl->guard, 0, sizeof zero[0], zero);
+    if (st == RT_OK && gl->guard_log) {
+        st = rt_gl_buffer_upload(gl, &gl->guard, 8u + 4u * RT_DBG_COUNT, sizeof zero[0], zero);
+        if (st == RT_OK)
+            st = rt_gl_buffer_upload(gl, &gl->guard, 8u + 4u * RT_DBG_FOUND, 2u * sizeof zero[0], zero);
+    }
+    return st;
 }
 
 rt_status rt_gl_guard_read(rt_gl *gl, int *cut)
@@ -26,4 +35,47 @@ rt_status rt_gl_guard_read(rt_gl *gl, int *cut)
     rt_status st = rt_gl_buffer_download(gl, &gl->guard, 0, sizeof v, &v);
     *cut = st == RT_OK && v != 0u;
     return st;
+}
+
+/* the guard's two words, the log's header, then cap uvec4 events (std430: 16-aligned at 128) */
+#define LOG_EVENTS_OFFSET (8u + 4u * RT_DBG_HEAD_WORDS)
+_Static_assert(LOG_EVENTS_OFFSET == 128u, "loop_guard.h's RtLoopGuardBuf with RT_DEBUG_LOG");
+
+rt_status rt_gl_guard_log_begin(rt_gl *gl, const uint32_t *head, uint32_t cap)
+{
+    const uint64_t bytes = LOG_EVENTS_OFFSET + 16u * (uint64_t)cap;
+    uint32_t *init = calloc(1, LOG_EVENTS_OFFSET);
+    if (!init)
+        return rt_fail(RT_ERR_RUNTIME, "GL: out of memory for the step log");
+    init[1] = 2u; /* trips */
+    memcpy(init + 2, head, 4u * RT_DBG_HEAD_WORDS);
+    init[2 + RT_DBG_CAP] = cap;
+    rt_gl_buffer_destroy(gl, &gl->guard);
+    rt_status st = rt_gl_buffer_create(gl, "step log", bytes, NULL, &gl->guard);
+    if (st == RT_OK)
+        st = rt_gl_buffer_upload(gl, &gl->guard, 0, LOG_EVENTS_OFFSET, init);
+    free(init);
+    if (st != RT_OK) {
+        rt_gl_buffer_destroy(gl, &gl->guard);
+        rt_status again = rt_gl_guard_init(gl);
+        return again == RT_OK ? st : again;
+    }
+    gl->guard_log = 1;
+    rt_gl_buffer_bind(gl, &gl->guard, RT_GL_GUARD_BINDING);
+    return RT_OK;
+}
+
+rt_status rt_gl_guard_log_read(rt_gl *gl, uint32_t *head, uint32_t (*ev)[4], uint32_t n)
+{
+    rt_status st = rt_gl_buffer_download(gl, &gl->guard, 8u, 4u * RT_DBG_HEAD_WORDS, head);
+    if (st == RT_OK && n)
+        st = rt_gl_buffer_download(gl, &gl->guard, LOG_EVENTS_OFFSET, 16u * (uint64_t)n, ev);
+    return st;
+}
+
+rt_status rt_gl_guard_log_end(rt_gl *gl)
+{
+    rt_gl_buffer_destroy(gl, &gl->guard);
+    gl->guard_log = 0;
+    return rt_gl_guard_init(gl);
 }

@@ -9,6 +9,13 @@
 #define RT_GL_GUARD_BINDING 15u
 
 rt_status rt_gl_guard_init(rt_gl *gl);
+/* The step log of core/kernels/debug_log.h behind the guard's two words: the guard buffer is
+ * made again with room for cap events and the header head (RT_DBG_HEAD_WORDS words); _end makes
+ * it the plain guard again. While it is on, rt_gl_guard_clear also zeroes the event count and
+ * the found/traced words, so a frame the loop guard makes the renderer redo logs afresh. */
+rt_status rt_gl_guard_log_begin(rt_gl *gl, const uint32_t *head, uint32_t cap);
+rt_status rt_gl_guard_log_read(rt_gl *gl, uint32_t *head, uint32_t (*ev)[4], uint32_t n);
+rt_status rt_gl_guard_log_end(rt_gl *gl);
 
 struct rt_gl {
     rt_gl_provider provider;
@@ -23,6 +30,7 @@ struct rt_gl {
     rt_gl_pass_time passes[RT_GL_MAX_PASSES];
     int num_passes;
     rt_gl_buffer guard; /* core/kernels/loop_guard.h's b_loop_guard (gl_guard.c) */
+    int guard_log;      /* the guard carries debug_log.h's step log */
     struct rt_gl_program *rays_prog[2]; /* shaders/rays.comp, closest and any hit (gl_rays.c) */
 };
 

@@ -60,7 +60,16 @@ struct rt_gl_renderer {
     uint32_t spp_per_dispatch; /* 0: all paths in one dispatch; shrinks when the loop guard trips */
     int spp_fixed;             /* set by RT_GL_SPP_PER_DISPATCH: never changed */
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
+    char defines[256];         /* a variant's defines before every program's own (gl_debug.c) */
 };
+
+/* The variant's defines, then the program's own. */
+static rt_status make_program(rt_gl_renderer *r, const char *entry, const char *own, rt_gl_program **out)
+{
+    char defines[512];
+    snprintf(defines, sizeof defines, "%s%s", r->defines, own ? own : "");
+    return rt_gl_program_create(r->gl, entry, defines, out);
+}
 
 static void destroy_images(rt_gl_renderer *r)
 {
@@ -80,16 +89,25 @@ static void destroy_scene(rt_gl_renderer *r)
 
 rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out)
 {
+    return rt_gl_renderer_create_variant(gl, tile, NULL, out);
+}
+
+rt_status rt_gl_renderer_create_variant(rt_gl *gl, uint32_t tile, const char *defines, rt_gl_renderer **out)
+{
     *out = NULL;
+    if (defines && strlen(defines) >= sizeof ((rt_gl_renderer *)0)->defines)
+        return rt_fail(RT_ERR_INPUT, "GL renderer: variant defines longer than %zu bytes",
+                       sizeof ((rt_gl_renderer *)0)->defines - 1);
     rt_gl_renderer *r = calloc(1, sizeof *r);
     if (!r)
         return rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory");
     r->gl = gl;
+    snprintf(r->defines, sizeof r->defines, "%s", defines ? defines : "");
     r->tile = tile ? tile : RT_GL_RENDER_DEFAULT_TILE;
     rt_status st = RT_OK;
     for (int p = 0; p < RT_PASS_COUNT && st == RT_OK; ++p) {
-        st = rt_gl_program_create(gl, g_pass_entry[p], p == RT_PASS_INDIRECT ? "#define RT_INDIRECT_NEE 0\n" : NULL,
-                                  &r->prog[p]);
+        st = make_program(r, g_pass_entry[p], p == RT_PASS_INDIRECT ? "#define RT_INDIRECT_NEE 0\n" : NULL,
+                          &r->prog[p]);
         int n = 0;
         if (st == RT_OK)
             st = rt_gl_layout_check(r->prog[p], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
@@ -332,7 +350,7 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     rt_status st = RT_OK;
     if ((frame->flags & RT_FRAME_NEE) && !r->prog_nee) {
         int n = 0;
-        st = rt_gl_program_create(r->gl, g_pass_entry[RT_PASS_INDIRECT], "#define RT_INDIRECT_NEE 1\n", &r->prog_nee);
+        st = make_program(r, g_pass_entry[RT_PASS_INDIRECT], "#define RT_INDIRECT_NEE 1\n", &r->prog_nee);
         if (st == RT_OK)
             st = rt_gl_layout_check(r->prog_nee, rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
         if (st == RT_OK && (r->sample_range_nee = rt_glt.GetUniformLocation(r->prog_nee->id, "rt_sample_range")) < 0)

@@ -36,6 +36,9 @@ typedef struct rt_gl_renderer rt_gl_renderer;
 /* Compiles the five pass programs on the current context of gl and checks their layouts.
  * tile: 0 for RT_GL_RENDER_DEFAULT_TILE. */
 rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out);
+/* The same programs compiled with 'defines' (GLSL lines, may be NULL) before their own: a
+ * variant such as the step log's (rt_gl_debug.h), from the same sources at run time. */
+rt_status rt_gl_renderer_create_variant(rt_gl *gl, uint32_t tile, const char *defines, rt_gl_renderer **out);
 void rt_gl_renderer_release(rt_gl_renderer *r);
 /* Number of (program, struct) pairs the start-up layout check compared. */
 int rt_gl_renderer_layouts_checked(const rt_gl_renderer *r);

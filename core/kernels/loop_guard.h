@@ -15,8 +15,19 @@
  * then splits the indirect pass into smaller sample ranges (indirect.h's rt_indirect_chunk). */
 #ifndef RT_KERNELS_LOOP_GUARD_H
 #define RT_KERNELS_LOOP_GUARD_H
+/* words of debug_log.h's header (its RT_DBG_* indices), so the events start at byte 128 */
+#define RT_DBG_HEAD_WORDS 30u
 #ifdef RT_GLSL
-layout(std430, binding = 15) coherent buffer RtLoopGuardBuf { uint cut; uint trips; } b_loop_guard;
+/* with RT_DEBUG_LOG the step log (debug_log.h) follows the two words: its own binding would be a
+ * 17th storage block in the next-event indirect pass */
+layout(std430, binding = 15) coherent buffer RtLoopGuardBuf {
+    uint cut;
+    uint trips;
+#ifdef RT_DEBUG_LOG
+    uint dbg[RT_DBG_HEAD_WORDS];
+    uvec4 dbg_ev[];
+#endif
+} b_loop_guard;
 
 void rt_loop_guard()
 {
