@@ -38,7 +38,7 @@ What is checked (README rule numbers in brackets):
   include          no include guard; an include that is not a header of this folder in quotes [13]
   rt-glsl          RT_GLSL tested outside prelude.h and layout.h, except to declare buffers
                    (prelude.h: "kernels themselves never test RT_GLSL except to declare
-                   buffers") [13]
+                   buffers") [13]; debug_log.h, the GL step log's hooks, is GLSL only
   buffer-vec3      a vec3 member in a struct of layout.h or render_layout.h (buffer structs) [8]
   buffer-access    a buffer's GLSL name (b_nodes, ...) used directly instead of its accessor [8]
   kg-first         a function that reads a buffer through an accessor without `RT_KG kg` as its
@@ -100,6 +100,8 @@ SUBSET_WORDS = {"const", "break", "continue", "do", "for", "while", "switch", "c
 CONSTRUCT_WORDS = {"goto", "static", "extern", "typedef", "union", "enum", "struct", "inline"}
 GLSL_ONLY_FILES = set()
 RT_GLSL_FILES = {"prelude.h", "layout.h"}
+# GLSL-only hooks of one invocation (the step log's globals and macros; C defines its own)
+RT_GLSL_ONLY_FILES = {"debug_log.h"}
 BUFFER_STRUCT_FILES = {"layout.h", "render_layout.h"}
 DOUBLE_FILES = {"intersect.h"}
 FN_PREFIXES = ("rt_", "v3_")
@@ -524,7 +526,7 @@ class Lint:
             for t in body:
                 if t.kind == "num":
                     self.check_literal(src, t)
-        if src.tests_glsl and src.name not in RT_GLSL_FILES:
+        if src.tests_glsl and src.name not in RT_GLSL_FILES and src.name not in RT_GLSL_ONLY_FILES:
             declares_buffers = any(t.text == "buffer" for t in src.lang)
             if not declares_buffers:
                 self.report(src, src.tests_glsl[0], "rt-glsl",
