@@ -898,41 +898,51 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
 /* A GL traversal log holds this many events at most (4 MiB); more is an error, never a cut log. */
 #define GL_LOG_CAP (1u << 18)
 
-/* The frame on GL through the step-log variant: logs[0] the camera ray of (x, y), logs[1 + b]
- * the ray leaving vertex b of path log_sample of its low-res pixel; img the pass images. */
+/* The frame on GL through the step-log variant, for npix pixels: logs[j * nlogs] the camera ray
+ * of pixel j, logs[j * nlogs + 1 + b] the ray leaving vertex b of path 'sample' of its low-res
+ * pixel; img the pass images (of the first render; every render is the same frame). */
 static rt_status run_gl(const rt_cli_opts *o, const rt_accel *accel, const rt_render_data *rd, const RtFrame *f,
-                        const pixel_opts *p, steplog *logs, unsigned nlogs, rt_cpu_images *img)
+                        const uint32_t (*px)[2], unsigned npix, unsigned sample, steplog *logs, unsigned nlogs,
+                        rt_cpu_images *img)
 {
-    rt_gl_debug_target t[1 + 64];
-    rt_gl_debug_log gl[1 + 64];
-    if (nlogs > 1 + 64)
-        return rt_fail(RT_ERR_INPUT, "pixel: --backend gl logs at most 64 bounces (--bounces %u)", f->bounces);
-    for (unsigned i = 0; i < nlogs; ++i) {
-        t[i].pass = i == 0 ? RT_PASS_GBUFFER : RT_PASS_INDIRECT;
-        t[i].x = i == 0 ? (uint32_t)p->x : (uint32_t)p->x / f->scale;
-        t[i].y = i == 0 ? (uint32_t)p->y : (uint32_t)p->y / f->scale;
-        t[i].sample = p->log_sample;
-        t[i].bounce = i == 0 ? 0u : i - 1u;
+    const unsigned n = npix * nlogs;
+    rt_gl_debug_target *t = calloc(n, sizeof *t);
+    rt_gl_debug_log *gl = calloc(n, sizeof *gl);
+    if (!t || !gl) {
+        free(t);
+        free(gl);
+        return rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for %u GL logs", n);
+    }
+    for (unsigned i = 0; i < n; ++i) {
+        const unsigned j = i / nlogs, b = i % nlogs;
+        t[i].pass = b == 0 ? RT_PASS_GBUFFER : RT_PASS_INDIRECT;
+        t[i].x = b == 0 ? px[j][0] : px[j][0] / f->scale;
+        t[i].y = b == 0 ? px[j][1] : px[j][1] / f->scale;
+        t[i].sample = sample;
+        t[i].bounce = b == 0 ? 0u : b - 1u;
     }
     rt_gl_render_run run = {(rt_gl_platform)o->gl_platform, 1u, 0u, o->quiet};
-    rt_status st = rt_gl_debug_run(&run, accel, rd, f, t, nlogs, GL_LOG_CAP, gl, img);
-    for (unsigned i = 0; i < nlogs && st == RT_OK; ++i) {
+    rt_status st = rt_gl_debug_run(&run, accel, rd, f, t, n, GL_LOG_CAP, gl, img);
+    for (unsigned i = 0; i < n && st == RT_OK; ++i) {
+        const unsigned j = i / nlogs, b = i % nlogs;
         if (gl[i].count > gl[i].stored)
             st = rt_fail(RT_ERR_RUNTIME, "pixel: the GL step log of %s overflowed: %u events, room for %u",
-                         i ? "a bounce ray" : "the primary ray", gl[i].count, gl[i].stored);
+                         b ? "a bounce ray" : "the primary ray", gl[i].count, gl[i].stored);
         else if (!gl[i].found)
             st = rt_fail(RT_ERR_RUNTIME, "pixel: the GL %s pass never ran the logged invocation",
-                         i ? "indirect" : "G-buffer");
+                         b ? "indirect" : "G-buffer");
         for (uint32_t k = 0; k < gl[i].stored && st == RT_OK; ++k)
             if (log_push(&logs[i], (step){gl[i].ev[k][0] & 0xFFu, gl[i].ev[k][1], gl[i].ev[k][2], gl[i].ev[k][3],
                                           gl[i].ev[k][0] >> 8}))
                 st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for the step log");
-        logs[i].traced = i == 0 || gl[i].traced;
-        logs[i].ray = i == 0 ? rt_camera_ray(*f, (uint32_t)p->x, (uint32_t)p->y) : gl[i].ray;
-        logs[i].hit = i == 0 ? rt_gbuffer_hit(img->gbuf[(size_t)p->y * f->width + p->x]) : gl[i].hit;
+        logs[i].traced = b == 0 || gl[i].traced;
+        logs[i].ray = b == 0 ? rt_camera_ray(*f, px[j][0], px[j][1]) : gl[i].ray;
+        logs[i].hit = b == 0 ? rt_gbuffer_hit(img->gbuf[(size_t)px[j][1] * f->width + px[j][0]]) : gl[i].hit;
     }
-    for (unsigned i = 0; i < nlogs; ++i)
+    for (unsigned i = 0; i < n; ++i)
         rt_gl_debug_log_free(&gl[i]);
+    free(t);
+    free(gl);
     return st;
 }
 
@@ -1026,6 +1036,95 @@ static int compare_values(const RtFrame *f, const pixel_opts *p, const images *i
         em_str(names[i], d ? "DIFFERENT" : "identical");
     }
     em_close(0);
+    return differ;
+}
+
+/* --backend both for pixel p: the CPU's explanation is computed for its logs and values (its text
+ * dropped) and compared with GL's logs gl[0 .. g_cap.nlogs) and images. Returns 1 if they differ. */
+static int both_pixel(const RtKernelData *kd, const RtRenderData *view, const RtFrame *f, const pixel_opts *p,
+                      images *im, const steplog *gl, const rt_cpu_images *img, rt_status *st)
+{
+    for (unsigned i = 0; i < g_cap.nlogs; ++i)
+        g_cap.logs[i].n = 0;
+    emitter shown = g_em;
+    memset(&g_em, 0, sizeof g_em);
+    g_em.json = shown.json;
+    em_open(NULL, 0, 0);
+    vec4 c = explain(kd, view, f, p, im, st);
+    rt_json_free(&g_em.j);
+    g_em = shown;
+    if (*st != RT_OK)
+        return 0;
+    int differ = compare_log(kd, "primary", &g_cap.logs[0], &gl[0]);
+    em_open("bounces", 1, 0);
+    for (unsigned b = 1; b < g_cap.nlogs; ++b) {
+        em_open(NULL, 0, 0);
+        em_uint("sample", p->log_sample);
+        em_uint("vertex", b - 1u);
+        differ |= compare_log(kd, "log", &g_cap.logs[b], &gl[b]);
+        em_close(0);
+    }
+    em_close(1);
+    differ |= compare_values(f, p, im, c, img);
+    em_str("result", differ ? "DIFFERENT" : "identical");
+    return differ;
+}
+
+int rt_pixel_both(const rt_cli_opts *o, const rt_accel *accel, const rt_render_data *rd, const RtFrame *f,
+                  const uint32_t (*px)[2], unsigned npix, unsigned sample, rt_cpu_images *gl_images,
+                  rt_status *st)
+{
+    pixel_opts p;
+    memset(&p, 0, sizeof p);
+    p.sample = -1;
+    p.bounce = -1;
+    p.log_sample = sample;
+    p.backend = BACKEND_BOTH;
+    const size_t full = (size_t)f->width * f->height;
+    images im = {0};
+    im.gbuf = calloc(full, sizeof *im.gbuf);
+    im.lowres = calloc((size_t)f->lo_width * f->lo_height, sizeof *im.lowres);
+    im.rows = f->scale == 2u ? calloc((size_t)f->width * f->lo_height, sizeof *im.rows) : NULL;
+    im.upsampled = f->scale == 2u ? calloc(full, sizeof *im.upsampled) : im.lowres;
+    g_cap.nlogs = 1u + f->bounces;
+    g_cap.sample = sample;
+    g_cap.logs = calloc(g_cap.nlogs, sizeof *g_cap.logs);
+    steplog *gl = calloc((size_t)npix * g_cap.nlogs, sizeof *gl);
+    *st = RT_OK;
+    if (!im.gbuf || !im.lowres || !im.upsampled || (f->scale == 2u && !im.rows) || !g_cap.logs || !gl)
+        *st = rt_fail(RT_ERR_RUNTIME, "compare: out of memory for a %ux%u frame", f->width, f->height);
+    if (*st == RT_OK)
+        *st = run_gl(o, accel, rd, f, px, npix, sample, gl, g_cap.nlogs, gl_images);
+    int differ = 0;
+    RtRenderData view = rt_render_data_view(rd);
+    RtKernelData kd = rt_accel_kernel_data(accel);
+    for (unsigned j = 0; j < npix && *st == RT_OK; ++j) {
+        p.x = px[j][0];
+        p.y = px[j][1];
+        memset(&g_em, 0, sizeof g_em);
+        em_open(NULL, 0, 0);
+        em_pair("pixel", px[j][0], px[j][1]);
+        differ |= both_pixel(&kd, &view, f, &p, &im, gl + (size_t)j * g_cap.nlogs, gl_images, st);
+        em_close(0);
+        if (*st == RT_OK && g_em.j.oom)
+            *st = rt_fail(RT_ERR_RUNTIME, "compare: out of memory for the output");
+        if (*st == RT_OK)
+            printf("%s\n", g_em.j.buf + (g_em.j.buf[0] == '\n'));
+        rt_json_free(&g_em.j);
+    }
+    for (unsigned i = 0; i < g_cap.nlogs; ++i)
+        free(g_cap.logs[i].v);
+    for (size_t i = 0; gl && i < (size_t)npix * g_cap.nlogs; ++i)
+        free(gl[i].v);
+    free(g_cap.logs);
+    g_cap.logs = NULL;
+    g_cap.nlogs = 0;
+    free(gl);
+    if (im.upsampled != im.lowres)
+        free(im.upsampled);
+    free(im.gbuf);
+    free(im.lowres);
+    free(im.rows);
     return differ;
 }
 #endif
@@ -1135,7 +1234,10 @@ int rt_cmd_pixel(int argc, char **argv)
     }
 #ifdef RT_HAVE_GL
     if (st == RT_OK && p.backend != BACKEND_CPU)
-        st = run_gl(&o, accel, rdata, &frame, &p, gl_logs, g_cap.nlogs, &gl_img);
+    {
+        const uint32_t px[1][2] = {{(uint32_t)p.x, (uint32_t)p.y}};
+        st = run_gl(&o, accel, rdata, &frame, px, 1, p.log_sample, gl_logs, g_cap.nlogs, &gl_img);
+    }
 #endif
     if (st == RT_OK) {
         g_em.json = p.json;
@@ -1161,28 +1263,7 @@ int rt_cmd_pixel(int argc, char **argv)
         else if (p.backend == BACKEND_GL) {
             c = explain_gl(&kd, &frame, &p, gl_logs, &gl_img);
         } else {
-            /* the CPU's explanation is computed for its logs and values, its text dropped */
-            emitter shown = g_em;
-            memset(&g_em, 0, sizeof g_em);
-            g_em.json = p.json;
-            em_open(NULL, 0, 0);
-            c = explain(&kd, &view, &frame, &p, &im, &st);
-            rt_json_free(&g_em.j);
-            g_em = shown;
-            if (st == RT_OK) {
-                backends_differ |= compare_log(&kd, "primary", &g_cap.logs[0], &gl_logs[0]);
-                em_open("bounces", 1, 0);
-                for (unsigned b = 1; b < g_cap.nlogs; ++b) {
-                    em_open(NULL, 0, 0);
-                    em_uint("sample", p.log_sample);
-                    em_uint("vertex", b - 1u);
-                    backends_differ |= compare_log(&kd, "log", &g_cap.logs[b], &gl_logs[b]);
-                    em_close(0);
-                }
-                em_close(1);
-                backends_differ |= compare_values(&frame, &p, &im, c, &gl_img);
-                em_str("result", backends_differ ? "DIFFERENT" : "identical");
-            }
+            backends_differ = both_pixel(&kd, &view, &frame, &p, &im, gl_logs, &gl_img, &st);
         }
 #endif
 #ifdef RT_HAVE_EXR

@@ -3,8 +3,23 @@
 #ifndef RT_PIXEL_CLI_H
 #define RT_PIXEL_CLI_H
 #include <stdio.h>
+#include "rt_cli.h"
+#include "core/rt_accel.h"
+#include "core/rt_render_data.h"
+#include "backend_cpu/rt_cpu.h"
 
 int rt_cmd_pixel(int argc, char **argv);
 void rt_help_pixel(FILE *out);
+
+#ifdef RT_HAVE_GL
+/* `pixel --backend both` on npix pixels of one frame (what `compare` runs): the GL step-log
+ * variant renders the frame once for each pixel's primary ray and each bounce ray of path
+ * 'sample' (one context, one compile), and each pixel's report goes to stdout. gl_images gets
+ * the variant's pass images (the caller frees them). Returns 1 if any pixel differs; *st says
+ * whether it could run. */
+int rt_pixel_both(const rt_cli_opts *o, const rt_accel *accel, const rt_render_data *rd, const RtFrame *f,
+                  const uint32_t (*px)[2], unsigned npix, unsigned sample, rt_cpu_images *gl_images,
+                  rt_status *st);
+#endif
 
 #endif
