@@ -505,9 +505,12 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
 }
 
 /* ---------------------------------------------------------------- the step log, printed */
-static uint32_t tree_base(const RtKernelData *kd, unsigned tree)
+/* Where a tree's nodes start for a ray (in that tree's space): with the direction rope order,
+ * in the copy of the ray's direction class, as rt_trace_query and rt_walk_mesh index them. */
+static uint32_t tree_base(const RtKernelData *kd, unsigned tree, RtRayPre r)
 {
-    return tree == RT_TREE_SCENE ? RT_HEADER(kd).scene_node_offset : RT_INSTANCE(kd, tree).node_offset;
+    return (tree == RT_TREE_SCENE ? RT_HEADER(kd).scene_node_offset : RT_INSTANCE(kd, tree).node_offset) +
+           rt_ray_order_base(kd, r);
 }
 
 /* The ray in instance inst's object space, as rt_trace_query prepares it. */
@@ -579,7 +582,7 @@ static int replay_step(const RtKernelData *kd, replay *rp, const steplog *l, siz
     if (s->kind <= RT_EV_LEAF) {
         visit = 1;
         RtRayPre rr = s->tree == RT_TREE_SCENE ? rp->wr : rp->r;
-        RtNode n = RT_NODE(kd, tree_base(kd, s->tree) + s->node);
+        RtNode n = RT_NODE(kd, tree_base(kd, s->tree, rr) + s->node);
         vec2 sx = rt_slab_axis(n.bmin[0], n.bmax[0], rr.org.x, rr.dir.x, rr.inv.x, rr.zero_axis);
         vec2 sy = rt_slab_axis(n.bmin[1], n.bmax[1], rr.org.y, rr.dir.y, rr.inv.y, rr.zero_axis);
         vec2 sz = rt_slab_axis(n.bmin[2], n.bmax[2], rr.org.z, rr.dir.z, rr.inv.z, rr.zero_axis);
@@ -600,8 +603,10 @@ static int replay_step(const RtKernelData *kd, replay *rp, const steplog *l, siz
                 em_uint("first", s->extra >> RT_LEAF_COUNT_BITS);
                 em_uint("count", s->extra & RT_LEAF_COUNT_MASK);
             }
-            if (inputs)
+            if (inputs) {
+                em_uint("node_index", tree_base(kd, s->tree, rr) + s->node); /* into the node array */
                 em_slab_inputs(rr, &n, sx, sy, sz);
+            }
         }
     } else if (s->kind == RT_EV_INSTANCE) {
         const RtInstance *in = &RT_INSTANCE(kd, s->extra);
@@ -990,6 +995,12 @@ static int compare_log(const RtKernelData *kd, const char *key, const steplog *c
         return 0;
     }
     em_str("result", "DIFFERENT");
+    if (c->traced != g->traced) {
+        /* an earlier difference (the primary hit, a bounce) ended one side's path first */
+        em_str(c->traced ? "gl" : "cpu", "no ray: the path ended before this vertex");
+        em_close(0);
+        return 1;
+    }
     if (!rays) {
         em_str("first", "the ray itself");
         em_ray("cpu_ray", c->ray);

@@ -72,12 +72,48 @@ static rt_status build(rt_gl *gl, const rt_glsl_source *src, const char *entry, 
     return rt_gl_check(gl, what);
 }
 
+/* $RT_GL_DEFINES, "NAME[=VALUE],...", as #define lines before the caller's: GLSL-only switches
+ * (layout.h's RT_PERTURB_NODE) for testing the cross-backend tools without a C build. */
+static rt_status env_defines(const char *defines, char **out)
+{
+    static int warned;
+    const char *env = getenv("RT_GL_DEFINES");
+    /* an entry of k >= 1 characters becomes at most 11 + k ("A" -> "#define A 1\n") */
+    size_t n = (env ? 12 * strlen(env) : 0) + (defines ? strlen(defines) : 0) + 1;
+    char *s = malloc(n), *w = s;
+    if (!s)
+        return rt_fail(RT_ERR_RUNTIME, "GL: out of memory");
+    *w = 0;
+    for (const char *p = env; p && *p;) {
+        size_t len = strcspn(p, ",");
+        const char *eq = memchr(p, '=', len);
+        size_t name = eq ? (size_t)(eq - p) : len;
+        for (size_t i = 0; i < name || name == 0; ++i)
+            if (name == 0 || !(p[i] == '_' || (p[i] >= 'A' && p[i] <= 'Z') || (p[i] >= '0' && p[i] <= '9' && i > 0))) {
+                free(s);
+                return rt_fail(RT_ERR_INPUT, "RT_GL_DEFINES=%s: '%.*s' is not a macro name (NAME[=VALUE],...)", env,
+                               (int)name, p);
+            }
+        w += sprintf(w, "#define %.*s %.*s\n", (int)name, p, eq ? (int)(len - name - 1) : 1, eq ? eq + 1 : "1");
+        p += len + (p[len] == ',');
+    }
+    if (env && *env && !warned++)
+        rt_warn("GL shaders compiled with RT_GL_DEFINES=%s", env);
+    strcpy(w, defines ? defines : "");
+    *out = s;
+    return RT_OK;
+}
+
 rt_status rt_gl_program_create(rt_gl *gl, const char *entry, const char *defines, rt_gl_program **out)
 {
     *out = NULL;
     rt_glsl_source src;
     memset(&src, 0, sizeof src);
-    rt_status st = rt_glsl_expand(gl->source_root[0] ? gl->source_root : NULL, entry, defines, &src);
+    char *all = NULL;
+    rt_status st = env_defines(defines, &all);
+    if (st == RT_OK)
+        st = rt_glsl_expand(gl->source_root[0] ? gl->source_root : NULL, entry, all, &src);
+    free(all);
     if (st != RT_OK)
         return st;
     GLuint id = 0;

@@ -88,7 +88,21 @@ layout(std430, binding = 0) readonly buffer RtNodesBuf { RtNode b_nodes[]; };
 layout(std430, binding = 1) readonly buffer RtTrisBuf { RtTri b_tris[]; };
 layout(std430, binding = 2) readonly buffer RtInstancesBuf { RtInstance b_instances[]; };
 layout(std430, binding = 3) readonly buffer RtHeaderBuf { RtSceneHeader b_header; };
+#ifdef RT_PERTURB_NODE
+/* GLSL only, a run-time define that tests the cross-backend tools (RT_GL_DEFINES, gl_program.c):
+ * node RT_PERTURB_NODE (an index into b_nodes) gets bmin.x past its bmax.x, so every slab test
+ * of it misses on GL alone; `compare` and `pixel --backend both` must report that node's step. */
+RtNode rt_perturbed_node(uint i)
+{
+    RtNode n = b_nodes[i];
+    if (i == uint(RT_PERTURB_NODE))
+        n.bmin[0] = n.bmax[0] + 1.0f;
+    return n;
+}
+#define RT_NODE(kg, i) rt_perturbed_node(i)
+#else
 #define RT_NODE(kg, i) b_nodes[(i)]
+#endif
 #define RT_TRI(kg, i) b_tris[(i)]
 #define RT_INSTANCE(kg, i) b_instances[(i)]
 #define RT_HEADER(kg) b_header
