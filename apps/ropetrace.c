@@ -18,6 +18,8 @@ static const rt_cmd g_cmds[] = {
     {"render", "render the scene (CPU or GL backend) to EXR (radiance + AOVs) and/or PNG", rt_cmd_render, rt_help_render},
     {"pixel", "re-run one pixel of a render: its ray, traversal steps, paths and values",
      rt_cmd_pixel, rt_help_pixel},
+    {"compare", "render on both backends and report the first divergence (validate a shader change)",
+     rt_cmd_compare, rt_help_compare},
     {"diff", "compare two images: the paper's Table 3 statistics, RMSE and PSNR", rt_cmd_diff, rt_help_diff},
     {"kernel-check", "run every shared kernel on GL and in C and compare bit for bit",
      rt_cmd_kernel_check, rt_help_kernel_check},

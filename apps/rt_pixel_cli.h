@@ -10,6 +10,9 @@
 
 int rt_cmd_pixel(int argc, char **argv);
 void rt_help_pixel(FILE *out);
+/* `ropetrace compare` (cmd_compare.c) */
+int rt_cmd_compare(int argc, char **argv);
+void rt_help_compare(FILE *out);
 
 #ifdef RT_HAVE_GL
 /* `pixel --backend both` on npix pixels of one frame (what `compare` runs): the GL step-log
