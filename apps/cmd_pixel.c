@@ -527,6 +527,10 @@ static RtRayPre inst_ray(const RtKernelData *kd, RtRay ray, unsigned inst)
  * traversal carried from step to step: the ray in the current tree's space and the t interval.
  * A log may hold two queries: rt_trace_spawned traces again from just past a hit on the
  * triangle the ray left (spawn.h); the second starts at the scene root again. */
+/* --backend gl|both: visits also name their index into the node array (what RT_PERTURB_NODE
+ * takes); the CPU's output keeps its fields */
+static int g_show_node_index;
+
 typedef struct replay {
     RtRay ray;
     RtRayPre wr, r; /* world space, the current mesh tree's space */
@@ -603,8 +607,9 @@ static int replay_step(const RtKernelData *kd, replay *rp, const steplog *l, siz
                 em_uint("first", s->extra >> RT_LEAF_COUNT_BITS);
                 em_uint("count", s->extra & RT_LEAF_COUNT_MASK);
             }
+            if (inputs || g_show_node_index)
+                em_uint("node_index", tree_base(kd, s->tree, rr) + s->node);
             if (inputs) {
-                em_uint("node_index", tree_base(kd, s->tree, rr) + s->node); /* into the node array */
                 em_slab_inputs(rr, &n, sx, sy, sz);
             }
         }
@@ -1207,6 +1212,7 @@ int rt_cmd_pixel(int argc, char **argv)
     if (pr > 0)
         return pr;
     rt_cli_default_rope_order(&o, p.backend != BACKEND_CPU);
+    g_show_node_index = p.backend != BACKEND_CPU;
     if (p.backend != BACKEND_CPU && (pr = rt_cli_choose_shaders(&o)) != 0)
         return pr;
 

@@ -32,7 +32,7 @@
  * carries it, so any split of [0, spp) gives the same bits. The GL backend splits where a driver
  * limits the work of one invocation (llvmpipe's loop budget: core/kernels/loop_guard.h).
  *
- * Path log (C only; empty by default, and always in GLSL): RT_PATH_SCATTER(s, b, sp, ul, bs, w,
+ * Path log (empty by default; GLSL defines them only in the step-log variant, debug_log.h): RT_PATH_SCATTER(s, b, sp, ul, bs, w,
  * thr) after vertex b of path s sampled its BSDF (sp the vertex, ul the lobe number, bs the
  * sample, w its weight as applied, thr the throughput after it), RT_PATH_SEGMENT(s, b, ray, hit,
  * le, radiance) after the ray leaving that vertex was traced (le: the emission, MIS-weighted with

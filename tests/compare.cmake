@@ -1,0 +1,33 @@
+# `ropetrace compare` / `pixel --backend both` (issue 13): on three scenes the GL and CPU step logs
+# of the primary ray and every bounce of path 0 are equal event for event at the centre pixel and
+# at the pixel with the most nodes visited, and the step-log variant's images equal the normal
+# programs'; a run-time GLSL define that moves one node's box (RT_PERTURB_NODE) is reported at that
+# node and step. Tiny frames: each test compiles both program variants under llvmpipe (~25 s).
+if(TARGET ropetrace AND TARGET rt_backend_gl)
+  find_program(RT_PYTHON3_COMPARE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(RT_COMPARE_ENV "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
+  if(RT_PYTHON3_COMPARE)
+    set(RT_COMPARE_CHECK ${RT_PYTHON3_COMPARE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_check.py)
+    add_test(NAME compare_cornell COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
+             builtin:cornell)
+    foreach(scene two_cylinder_engine/2CylinderEngine.glb damaged_helmet/DamagedHelmet.glb)
+      get_filename_component(name ${scene} NAME_WE)
+      add_test(NAME compare_${name} COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
+               ${scene} --env 0.6,0.6,0.6)
+    endforeach()
+    add_test(NAME compare_perturbed COMMAND ${RT_COMPARE_CHECK} perturbed $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR})
+    set_tests_properties(compare_cornell compare_2CylinderEngine compare_DamagedHelmet compare_perturbed
+                         PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 120)
+  endif()
+  set(RT_COMPARE_EXPECT sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh)
+  add_test(NAME compare_cli_help COMMAND $<TARGET_FILE:ropetrace> compare --help)
+  add_test(NAME compare_cli_bad_sample COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> compare builtin:cornell
+           --spp 2 --sample 2)
+  add_test(NAME compare_cli_no_scene COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> compare)
+  add_test(NAME compare_cli_bad_platform COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> compare builtin:cornell
+           --gl-platform vulkan)
+  add_test(NAME pixel_cli_bad_bounce COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> pixel builtin:cornell
+           --pixel 1,1 --bounces 2 --bounce 2)
+  add_test(NAME pixel_cli_cpu_gl_platform COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> pixel builtin:cornell
+           --pixel 1,1 --gl-platform egl)
+endif()
