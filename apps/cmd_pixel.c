@@ -371,7 +371,7 @@ void rt_help_pixel(FILE *out)
             "  --nee                 next-event estimation: sample the emissive triangles at every\n"
             "                        bounce, MIS-weighted against the BSDF samples (power\n"
             "                        heuristic); no effect on a scene without emitters\n"
-            "  --steps               the traversal step log of the primary ray\n"
+            "  --steps               the traversal step log of the primary ray (and of --bounce's)\n"
             "  --json                one JSON object (with the run record) instead of text\n"
             "  --compare FILE.exr    compare the composed value with pixel (X, Y) of a render's\n"
             "                        EXR bit for bit; exit 1 if they differ\n" RT_CLI_ACCEL_HELP RT_CLI_ANIM_HELP
@@ -492,9 +492,11 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
                             fa->spp - 1);
     p->sample = have_sample ? (long)sample : -1;
     p->log_sample = have_sample ? (unsigned)sample : 0u;
+    if (have_bounce && fa->bounces == 0)
+        return rt_cli_usage("pixel", "--bounce %lu: with --bounces 0 a path traces no bounce ray", bounce);
     if (have_bounce && bounce >= fa->bounces)
         return rt_cli_usage("pixel", "--bounce %lu: a path has %lu bounce ray%s (0..%lu)", bounce, fa->bounces,
-                            fa->bounces == 1 ? "" : "s", fa->bounces ? fa->bounces - 1 : 0);
+                            fa->bounces == 1 ? "" : "s", fa->bounces - 1);
     p->bounce = have_bounce ? (long)bounce : -1;
     if (p->backend == BACKEND_CPU && (o->gl_platform || o->shader_dir))
         return rt_cli_usage("pixel", "%s has no effect on the cpu backend (give --backend gl or both)",
