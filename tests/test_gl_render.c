@@ -275,8 +275,19 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     }
     bad += image_diffs(tag, "colour", cpu.color, gl.color, n, 4, w);
     const int ok = prim_pct >= 99.99 && nodes_pct >= 99.99 && hit_same == n && bad == 0;
-    if (!ok)
+    if (!ok) {
         write_failure(tag, a8, b8, w, h);
+        /* the command that explains the first differing pixel through both step logs (the
+         * accel here is the CLI's for gl: ploc, fixed rope order) */
+        size_t i = 0;
+        while (i < n && !memcmp(&cpu.color[i], &gl.color[i], sizeof(vec4)))
+            ++i;
+        if (i < n)
+            printf("  %s: explain: ropetrace pixel %s --pixel %zu,%zu --size %ux%u --spp %u --bounces 2 "
+                   "--indirect-scale %u%s%s --backend both\n",
+                   tag, path, i % w, i / w, w, h, spp, scale, strncmp(arg, "builtin:", 8) ? " --env 0.6,0.6,0.6" : "",
+                   g_nee ? " --nee" : "");
+    }
     free(a8);
     free(b8);
     free(c8);
