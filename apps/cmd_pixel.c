@@ -788,6 +788,53 @@ static void em_texel(const RtGBufferTexel *g)
     em_close(0);
 }
 
+/* The taps of one upsampling output, as rt_upsample_1d weighs them (rows: output (t, line) of
+ * the rows pass; cols: output (line, t) of the columns pass): per sample its distance, the
+ * spatial and range terms (joint-bilateral; bilinear: the tent weight alone) and the weight, or
+ * why it has none. The images it reads are the ones the passes above filled. */
+static void em_taps(const RtKernelData *kd, const RtFrame *f, int rows, uint32_t t, uint32_t line)
+{
+    const uint32_t n = rows ? f->lo_width : f->lo_height;
+    const uint32_t gx = rows ? t : line, gy = rows ? line * f->scale : t;
+    const RtGBufferTexel p = RT_GBUF(kd, gy * f->width + gx);
+    const uint32_t win = rt_maxu(f->radius, f->scale);
+    const uint32_t i_lo = t > win ? (t - win + f->scale - 1u) / f->scale : 0u;
+    const uint32_t i_hi = rt_minu((t + win) / f->scale, n - 1u);
+    /* a valid sample at d = 0 is the value alone (the kernel returns it): show only that one */
+    int exact = 0;
+    for (uint32_t i = i_lo; i <= i_hi; ++i) {
+        const uint32_t pos = i * f->scale;
+        const vec4 smp = rows ? RT_LOWRES(kd, line * f->lo_width + i) : RT_ROWS(kd, i * f->width + line);
+        const RtGBufferTexel q = rows ? RT_GBUF(kd, gy * f->width + pos) : RT_GBUF(kd, pos * f->width + gx);
+        exact |= pos == t && smp.w > 0.0f && rt_gbuf_is_hit(q);
+    }
+    for (uint32_t i = i_lo; rt_gbuf_is_hit(p) && i <= i_hi; ++i) {
+        const uint32_t pos = i * f->scale, d = pos > t ? pos - t : t - pos;
+        const vec4 smp = rows ? RT_LOWRES(kd, line * f->lo_width + i) : RT_ROWS(kd, i * f->width + line);
+        const RtGBufferTexel q = rows ? RT_GBUF(kd, gy * f->width + pos) : RT_GBUF(kd, pos * f->width + gx);
+        if (exact && d != 0u)
+            continue;
+        em_open(NULL, 0, 1);
+        em_str("pass", rows ? "rows" : "cols");
+        em_uint(rows ? "x" : "y", t);
+        em_uint(rows ? "ly" : "x", line);
+        em_uint(rows ? "lx" : "ly", i);
+        em_uint("d", d);
+        if (!(smp.w > 0.0f) || !rt_gbuf_is_hit(q)) {
+            em_str("weight", "none (invalid sample)");
+        } else if (d == 0u) {
+            em_str("weight", "the value itself (d = 0; no other sample counts)");
+        } else if (f->upsample == RT_UPSAMPLE_JOINT_BILATERAL) {
+            em_float("spatial", d <= f->radius ? rt_upsample_spatial(*f, d) : 0.0f);
+            em_float("range", rt_upsample_range(*f, p, q));
+            em_float("weight", rt_upsample_weight(*f, p, q, d));
+        } else {
+            em_float("weight", rt_upsample_weight(*f, p, q, d));
+        }
+        em_close(0);
+    }
+}
+
 /* Everything after the parse: the pixel's passes, printed. Returns the composed colour. */
 static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtFrame *f,
                     const pixel_opts *p, images *im, rt_status *st)
@@ -903,6 +950,13 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
         }
         em_close(1);
         im->upsampled[(size_t)y * f->width + x] = rt_upsample_cols_pixel(kd, *f, x, y);
+        if (f->upsample != RT_UPSAMPLE_NEAREST) {
+            em_open("weights", 1, 0);
+            for (uint32_t ly = ly0; ly <= ly1; ++ly)
+                em_taps(kd, f, 1, x, ly);
+            em_taps(kd, f, 0, y, x);
+            em_close(1);
+        }
     }
     em_vec4("value", im->upsampled[(size_t)y * f->width + x]);
     em_close(0);
