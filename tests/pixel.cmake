@@ -20,3 +20,11 @@ if(TARGET ropetrace AND TARGET rt_backend_cpu)
     endforeach()
   endif()
 endif()
+# --from F.exr: the render options from the EXR header (tests/pixel_from.sh)
+if(TARGET ropetrace AND RT_WITH_EXR)
+  add_test(NAME pixel_cli_from COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pixel_from.sh $<TARGET_FILE:ropetrace>
+           ${RT_SHARED_DIR} ${CMAKE_BINARY_DIR}/pixel_cli_from)
+  set_tests_properties(pixel_cli_from PROPERTIES TIMEOUT 60)
+  add_test(NAME pixel_cli_from_missing COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2 $<TARGET_FILE:ropetrace>
+           pixel --from ${CMAKE_BINARY_DIR}/no_such_file.exr --pixel 1,1)
+endif()
