@@ -4,16 +4,19 @@
 #include "rt_cli.h"
 #include "core/kernels/traverse.h"
 #include "io/rt_image.h"
+#ifdef RT_HAVE_GL
+#include "backend_gl/rt_gl_render.h"
+#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-enum { OPT_OUT = 'o', OPT_SIZE = RT_OPT_FIRST_LOCAL, OPT_HEATMAP };
+enum { OPT_OUT = 'o', OPT_SIZE = RT_OPT_FIRST_LOCAL, OPT_HEATMAP, OPT_BACKEND };
 
 void rt_help_depth(FILE *out)
 {
     fprintf(out,
-            "usage: ropetrace depth SCENE [--size WxH] [--heatmap] [camera options] -o OUT.png\n\n"
+            "usage: ropetrace depth SCENE [--size WxH] [--heatmap] [--backend cpu|gl] [camera options] -o OUT.png\n\n"
             "Casts one ray per pixel centre from the camera (a pinhole, chosen as render chooses\n"
             "it: the first glTF camera, else the default framing of the scene bounds fit to the\n"
             "image; the aspect ratio is the image's when the camera has none) and writes an 8-bit\n"
@@ -24,7 +27,11 @@ void rt_help_depth(FILE *out)
             "options:\n"
             "  -o, --output OUT  the image (format from the extension; temporary file, then renamed)\n"
             "  --size WxH        image size (default 640x480)\n"
-            "  --heatmap         nodes visited per pixel instead of depth\n" RT_CLI_CAMERA_HELP
+            "  --heatmap         nodes visited per pixel instead of depth\n"
+            "  --backend cpu|gl  trace on the CPU (default) or with GL's shaders/rays.comp (the\n"
+            "                    same traversal; gl walks the fixed rope order unless --rope-order\n"
+            "                    is given, and with --rope-order fixed both give the same image)\n"
+            "  --gl-platform P   gl only: osmesa (default; $RT_GL_PLATFORM overrides) | egl\n" RT_CLI_CAMERA_HELP
                 RT_CLI_ACCEL_HELP RT_CLI_ANIM_HELP
                 RT_CLI_COMMON_HELP);
 }
@@ -37,26 +44,58 @@ typedef struct depth_job {
     uint32_t *nodes;
 } depth_job;
 
+static RtRay pixel_ray(const depth_job *j, int x, size_t y)
+{
+    double sx = 2.0 * (x + 0.5) / j->w - 1.0, sy = 1.0 - 2.0 * ((double)y + 0.5) / j->h;
+    double d[3];
+    for (int k = 0; k < 3; ++k)
+        d[k] = j->fwd[k] + sx * j->right[k] + sy * j->up[k];
+    return rt_make_ray(make_vec3((float)j->org[0], (float)j->org[1], (float)j->org[2]),
+                       make_vec3((float)d[0], (float)d[1], (float)d[2]), 0.0f, INFINITY);
+}
+
 static void trace_rows(void *arg, size_t b, size_t e, int worker)
 {
     depth_job *j = arg;
     (void)worker;
     for (size_t y = b; y < e; ++y)
         for (int x = 0; x < j->w; ++x) {
-            double sx = 2.0 * (x + 0.5) / j->w - 1.0, sy = 1.0 - 2.0 * ((double)y + 0.5) / j->h;
-            double d[3];
-            for (int k = 0; k < 3; ++k)
-                d[k] = j->fwd[k] + sx * j->right[k] + sy * j->up[k];
             RtTraceStats st = {0, 0, 0};
-            RtRay ray = rt_make_ray(make_vec3((float)j->org[0], (float)j->org[1], (float)j->org[2]),
-                                    make_vec3((float)d[0], (float)d[1], (float)d[2]), 0.0f, INFINITY);
-            RtHit hit = rt_trace_closest(&j->kd, ray, &st);
+            RtHit hit = rt_trace_closest(&j->kd, pixel_ray(j, x, y), &st);
             size_t i = y * (size_t)j->w + (size_t)x;
             /* fwd is unit and d = fwd + in-plane offsets, so t is the distance along the axis */
             j->depth[i] = hit.prim == RT_INVALID_ID ? INFINITY : hit.t;
             j->nodes[i] = st.nodes;
         }
 }
+
+#ifdef RT_HAVE_GL
+/* The same rays through GL's batch traversal (shaders/rays.comp), which counts nodes the same way. */
+static rt_status trace_gl(const rt_cli_opts *o, const rt_accel *accel, depth_job *j)
+{
+    const size_t n = (size_t)j->w * (size_t)j->h;
+    RtRay *rays = malloc(n * sizeof *rays);
+    RtHit *hits = malloc(n * sizeof *hits);
+    rt_status st = rays && hits ? RT_OK : rt_fail(RT_ERR_RUNTIME, "depth: out of memory for %zu rays", n);
+    for (size_t i = 0; i < n && st == RT_OK; ++i)
+        rays[i] = pixel_ray(j, (int)(i % (size_t)j->w), i / (size_t)j->w);
+    rt_gl_desc desc;
+    rt_gl_desc_init(&desc);
+    desc.platform = (rt_gl_platform)o->gl_platform;
+    rt_gl *gl = NULL;
+    if (st == RT_OK)
+        st = rt_gl_create(&desc, &gl);
+    if (st == RT_OK)
+        st = rt_gl_trace_rays(gl, accel, rays, n, 0, hits, j->nodes, NULL);
+    for (size_t i = 0; i < n && st == RT_OK; ++i)
+        j->depth[i] = hits[i].prim == RT_INVALID_ID ? INFINITY : hits[i].t;
+    if (gl)
+        rt_gl_release(gl);
+    free(rays);
+    free(hits);
+    return st;
+}
+#endif
 
 /* black -> red -> yellow -> white */
 static void heat(double s, uint8_t *rgb)
@@ -88,11 +127,13 @@ int rt_cmd_depth(int argc, char **argv)
         {"output", required_argument, 0, OPT_OUT},
         {"size", required_argument, 0, OPT_SIZE},
         {"heatmap", no_argument, 0, OPT_HEATMAP},
+        {"backend", required_argument, 0, OPT_BACKEND},
+        RT_CLI_GL_OPTION,
         {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "depth");
     const char *outp = NULL;
-    int w = 640, h = 480, heatmap = 0, c;
+    int w = 640, h = 480, heatmap = 0, use_gl = 0, c;
     rt_cli_camera_args ca;
     rt_cli_camera_args_init(&ca);
     while ((c = rt_cli_next_option(&o, argc, argv, ":ho:", longopts)) != -1) {
@@ -108,6 +149,19 @@ int rt_cmd_depth(int argc, char **argv)
                 return RT_EXIT_USAGE;
             break;
         case OPT_HEATMAP: heatmap = 1; break;
+        case OPT_BACKEND:
+#ifdef RT_HAVE_GL
+            use_gl = strcmp(optarg, "gl") == 0;
+#endif
+            if (strcmp(optarg, "cpu") != 0 && !use_gl)
+                return rt_cli_usage("depth", "--backend: '%s' is not available here (cpu%s)", optarg,
+#ifdef RT_HAVE_GL
+                                    ", gl"
+#else
+                                    ""
+#endif
+                );
+            break;
         default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
     }
@@ -121,6 +175,14 @@ int rt_cmd_depth(int argc, char **argv)
         return ur;
     if (!outp)
         return rt_cli_usage("depth", "-o OUT.png is required");
+    if (!use_gl && (o.gl_platform || o.shader_dir))
+        return rt_cli_usage("depth", "%s has no effect on the cpu backend (give --backend gl)",
+                            o.gl_platform ? "--gl-platform" : "--shader-dir");
+    if (use_gl && o.threads_set)
+        return rt_cli_usage("depth", "--threads has no effect on the gl backend (cpu only)");
+    rt_cli_default_rope_order(&o, use_gl);
+    if (use_gl && (ur = rt_cli_choose_shaders(&o)) != 0)
+        return ur;
     ur = rt_cli_camera_check("depth", &ca);
     if (ur)
         return ur;
@@ -160,7 +222,14 @@ int rt_cmd_depth(int argc, char **argv)
     job.h = h;
     camera_basis(&cam.cam, w, h, &job);
     double t0 = rt_cli_now_us();
-    rt_parallel_for((size_t)h, 4, o.threads, trace_rows, &job);
+#ifdef RT_HAVE_GL
+    if (use_gl && (st = trace_gl(&o, accel, &job)) != RT_OK) {
+        rc = rt_cli_fail(st);
+        goto done;
+    }
+#endif
+    if (!use_gl)
+        rt_parallel_for((size_t)h, 4, o.threads, trace_rows, &job);
     double t1 = rt_cli_now_us();
 
     float tnear = INFINITY, tfar = -INFINITY;
@@ -202,8 +271,11 @@ int rt_cmd_depth(int argc, char **argv)
                100.0 * (double)hits / (double)npix);
         if (hits)
             printf(", depth %.4g .. %.4g", tnear, tfar);
-        printf(", %.1f nodes/ray (max %u), %.1f ms on %d threads (%s)\n", (double)nsum / (double)npix,
-               nmax, (t1 - t0) * 1e-3, o.threads, accel->flat ? "single-level" : "two-level");
+        printf(", %.1f nodes/ray (max %u), %.1f ms ", (double)nsum / (double)npix, nmax, (t1 - t0) * 1e-3);
+        if (use_gl)
+            printf("on GL, context and compile included (%s)\n", accel->flat ? "single-level" : "two-level");
+        else
+            printf("on %d threads (%s)\n", o.threads, accel->flat ? "single-level" : "two-level");
     }
 done:
     free(job.depth);

@@ -31,3 +31,18 @@ if(TARGET ropetrace AND TARGET rt_backend_gl)
   add_test(NAME pixel_cli_cpu_gl_platform COMMAND ${RT_COMPARE_EXPECT} 2 $<TARGET_FILE:ropetrace> pixel builtin:cornell
            --pixel 1,1 --gl-platform egl)
 endif()
+# depth --heatmap --backend gl: GL's traversal (shaders/rays.comp) counts the nodes of every pixel
+# as the CPU does: with the same (fixed) rope order the two PNGs are the same bytes, heat map and
+# depth image alike.
+if(TARGET ropetrace AND TARGET rt_backend_gl AND RT_WITH_OIIO)
+  set(RT_DEPTH_SCENE ${RT_SHARED_DIR}/scenes/two_cylinder_engine/2CylinderEngine.glb)
+  set(RT_DEPTH_OUT ${CMAKE_BINARY_DIR}/depth_heatmap_gl)
+  add_test(NAME depth_heatmap_gl
+           COMMAND sh -c "mkdir -p '${RT_DEPTH_OUT}' && for m in --heatmap ''; do \
+'$<TARGET_FILE:ropetrace>' depth '${RT_DEPTH_SCENE}' --size 64x36 $m --backend gl -o '${RT_DEPTH_OUT}/gl.png' && \
+'$<TARGET_FILE:ropetrace>' depth '${RT_DEPTH_SCENE}' --size 64x36 $m --rope-order fixed -o '${RT_DEPTH_OUT}/cpu.png' && \
+cmp '${RT_DEPTH_OUT}/gl.png' '${RT_DEPTH_OUT}/cpu.png' || exit 1; done")
+  set_tests_properties(depth_heatmap_gl PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 60)
+  add_test(NAME depth_cli_gl_platform_cpu COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2
+           $<TARGET_FILE:ropetrace> depth builtin:cornell --gl-platform egl -o ${RT_DEPTH_OUT}/x.png)
+endif()
