@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { OPT_OUT = 'o', OPT_SIZE = RT_OPT_FIRST_LOCAL, OPT_HEATMAP, OPT_BACKEND };
+enum { OPT_OUT = 'o', OPT_SIZE = RT_OPT_FIRST_LOCAL, OPT_HEATMAP, OPT_BACKEND, OPT_COLORBAR };
 
 void rt_help_depth(FILE *out)
 {
@@ -28,6 +28,9 @@ void rt_help_depth(FILE *out)
             "  -o, --output OUT  the image (format from the extension; temporary file, then renamed)\n"
             "  --size WxH        image size (default 640x480)\n"
             "  --heatmap         nodes visited per pixel instead of depth\n"
+            "  --colorbar        with --heatmap: a vertical scale drawn over the right edge of the\n"
+            "                    image (0 nodes at the bottom, the maximum at the top; the\n"
+            "                    maximum is printed), the image keeps its size\n"
             "  --backend cpu|gl  trace on the CPU (default) or with GL's shaders/rays.comp (the\n"
             "                    same traversal; gl walks the fixed rope order unless --rope-order\n"
             "                    is given, and with --rope-order fixed both give the same image)\n"
@@ -128,12 +131,13 @@ int rt_cmd_depth(int argc, char **argv)
         {"size", required_argument, 0, OPT_SIZE},
         {"heatmap", no_argument, 0, OPT_HEATMAP},
         {"backend", required_argument, 0, OPT_BACKEND},
+        {"colorbar", no_argument, 0, OPT_COLORBAR},
         RT_CLI_GL_OPTION,
         {0, 0, 0, 0}};
     rt_cli_opts o;
     rt_cli_opts_init(&o, "depth");
     const char *outp = NULL;
-    int w = 640, h = 480, heatmap = 0, use_gl = 0, c;
+    int w = 640, h = 480, heatmap = 0, use_gl = 0, colorbar = 0, c;
     rt_cli_camera_args ca;
     rt_cli_camera_args_init(&ca);
     while ((c = rt_cli_next_option(&o, argc, argv, ":ho:", longopts)) != -1) {
@@ -149,6 +153,7 @@ int rt_cmd_depth(int argc, char **argv)
                 return RT_EXIT_USAGE;
             break;
         case OPT_HEATMAP: heatmap = 1; break;
+        case OPT_COLORBAR: colorbar = 1; break;
         case OPT_BACKEND:
 #ifdef RT_HAVE_GL
             use_gl = strcmp(optarg, "gl") == 0;
@@ -175,6 +180,8 @@ int rt_cmd_depth(int argc, char **argv)
         return ur;
     if (!outp)
         return rt_cli_usage("depth", "-o OUT.png is required");
+    if (colorbar && !heatmap)
+        return rt_cli_usage("depth", "--colorbar needs --heatmap");
     if (!use_gl && (o.gl_platform || o.shader_dir))
         return rt_cli_usage("depth", "%s has no effect on the cpu backend (give --backend gl)",
                             o.gl_platform ? "--gl-platform" : "--shader-dir");
@@ -255,6 +262,16 @@ int rt_cmd_depth(int argc, char **argv)
             img[i] = (uint8_t)lrint(255.0 - 191.0 * s); /* 255 nearest .. 64 farthest */
         }
     }
+    if (colorbar) {
+        /* the scale's own columns: a black gap, then the ramp, bottom 0 to top nmax */
+        const int bar = w / 24 > 3 ? w / 24 : 3, x0 = w > bar + 1 ? w - bar - 1 : 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = x0; x < w; ++x)
+                if (x == x0)
+                    memset(img + 3 * ((size_t)y * w + x), 0, 3);
+                else
+                    heat(h > 1 ? (double)(h - 1 - y) / (h - 1) : 1.0, img + 3 * ((size_t)y * w + x));
+    }
     st = rt_image_write_u8(outp, img, w, h, channels);
     if (st) {
         rc = rt_cli_fail(st);
@@ -271,7 +288,8 @@ int rt_cmd_depth(int argc, char **argv)
                100.0 * (double)hits / (double)npix);
         if (hits)
             printf(", depth %.4g .. %.4g", tnear, tfar);
-        printf(", %.1f nodes/ray (max %u), %.1f ms ", (double)nsum / (double)npix, nmax, (t1 - t0) * 1e-3);
+        printf(", %.1f nodes/ray (max %u%s), %.1f ms ", (double)nsum / (double)npix, nmax,
+               colorbar ? ": the colour bar's top" : "", (t1 - t0) * 1e-3);
         if (use_gl)
             printf("on GL, context and compile included (%s)\n", accel->flat ? "single-level" : "two-level");
         else
