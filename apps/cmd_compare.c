@@ -22,12 +22,12 @@
 /* a backend could not run (RT_EXIT_* are 0, 1, 2) */
 #define EXIT_BACKEND 3
 
-enum { OPT_WORST = RT_OPT_FIRST_FRAME_LOCAL, OPT_SAMPLE };
+enum { OPT_WORST = RT_OPT_FIRST_FRAME_LOCAL, OPT_SAMPLE, OPT_PIXEL };
 
 void rt_help_compare(FILE *out)
 {
     fprintf(out,
-            "usage: ropetrace compare SCENE [render options] [--worst N] [--sample K]\n\n"
+            "usage: ropetrace compare SCENE [render options] [--worst N] [--sample K] [--pixel X,Y]\n\n"
             "Renders the frame (render's options and defaults) on the cpu and the gl backend, both\n"
             "walking the same nodes (the fixed rope order unless --rope-order is given), and\n"
             "reports the pixels whose G-buffer ids or t differ, the low-res pixels whose indirect\n"
@@ -42,6 +42,7 @@ void rt_help_compare(FILE *out)
             "options:\n"
             "  --worst N             worst pixels listed (default 5)\n"
             "  --sample K            the path whose bounce rays are compared (default 0)\n"
+            "  --pixel X,Y           explain this pixel instead\n"
             "  --size, --spp, --bounces, --indirect-scale, --upsample, --seed, --env, --nee,\n"
             "  CAMERA                as render's\n"
             "  --gl-platform P       osmesa (default; $RT_GL_PLATFORM overrides) | egl\n" RT_CLI_SHADER_DIR_HELP
@@ -51,6 +52,8 @@ void rt_help_compare(FILE *out)
 typedef struct compare_opts {
     rt_cli_frame_args frame;
     unsigned long worst, sample;
+    int have_pixel;
+    unsigned long x, y;
 } compare_opts;
 
 static int parse_args(int argc, char **argv, rt_cli_opts *o, compare_opts *c, const char **scene)
@@ -59,6 +62,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, compare_opts *c, co
                                          RT_CLI_FRAME_OPTIONS, RT_CLI_GL_OPTION,
                                          {"worst", required_argument, 0, OPT_WORST},
                                          {"sample", required_argument, 0, OPT_SAMPLE},
+                                         {"pixel", required_argument, 0, OPT_PIXEL},
                                          {0, 0, 0, 0}};
     int ch;
     while ((ch = rt_cli_next_frame_option(o, &c->frame, argc, argv, ":h", opts)) != -1) {
@@ -66,6 +70,19 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, compare_opts *c, co
         switch (ch) {
         case OPT_WORST: bad = rt_cli_parse_uint("compare", "--worst", optarg, 0, 1000, &c->worst); break;
         case OPT_SAMPLE: bad = rt_cli_parse_uint("compare", "--sample", optarg, 0, 1u << 20, &c->sample); break;
+        case OPT_PIXEL: {
+            char xs[32];
+            const char *comma = strchr(optarg, ',');
+            size_t n = comma ? (size_t)(comma - optarg) : 0;
+            if (!comma || n == 0 || n >= sizeof xs)
+                return rt_cli_usage("compare", "--pixel: '%s' is not X,Y", optarg);
+            memcpy(xs, optarg, n);
+            xs[n] = 0;
+            bad = rt_cli_parse_uint("compare", "--pixel X", xs, 0, RT_FRAME_MAX_SIZE, &c->x) ||
+                  rt_cli_parse_uint("compare", "--pixel Y", comma + 1, 0, RT_FRAME_MAX_SIZE, &c->y);
+            c->have_pixel = 1;
+            break;
+        }
         default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
         if (bad)
@@ -79,6 +96,9 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, compare_opts *c, co
     ur = rt_cli_frame_check("compare", &c->frame);
     if (ur)
         return ur;
+    if (c->have_pixel && (c->x >= (unsigned long)c->frame.width || c->y >= (unsigned long)c->frame.height))
+        return rt_cli_usage("compare", "--pixel %lu,%lu is outside the %dx%d image", c->x, c->y, c->frame.width,
+                            c->frame.height);
     if (c->sample >= c->frame.spp)
         return rt_cli_usage("compare", "--sample %lu: there are %lu samples (0..%lu)", c->sample, c->frame.spp,
                             c->frame.spp - 1);
@@ -232,7 +252,10 @@ int rt_cmd_compare(int argc, char **argv)
                    (double)b.z, (double)worst[i].d);
         }
         differ = g || lo || n;
-        if (n) {
+        if (c.have_pixel) {
+            px[npix][0] = (uint32_t)c.x;
+            px[npix++][1] = (uint32_t)c.y;
+        } else if (n) {
             px[npix][0] = worst[0].x;
             px[npix++][1] = worst[0].y;
         } else if (first_g >= 0) {

@@ -709,7 +709,17 @@ static void em_stats(RtTraceStats ts)
     em_close(0);
 }
 
-static unsigned print_steps(const RtKernelData *kd, const steplog *l);
+/* The whole log, as the steps array. Returns the number of node visits (miss + inner + leaf). */
+static unsigned print_steps(const RtKernelData *kd, const steplog *l)
+{
+    replay rp = replay_start(l->ray);
+    unsigned visits = 0;
+    em_open("steps", 1, 0);
+    for (size_t i = 0; i < l->n; ++i)
+        visits += (unsigned)replay_step(kd, &rp, l, i, NULL, 1, 0);
+    em_close(1);
+    return visits;
+}
 
 /* --bounce B: the ray leaving vertex B of the chosen path, its hit and its steps. */
 static void em_bounce(const RtKernelData *kd, const pixel_opts *p, const steplog *l)
@@ -727,18 +737,6 @@ static void em_bounce(const RtKernelData *kd, const pixel_opts *p, const steplog
             em_uint("step_nodes", print_steps(kd, l));
     }
     em_close(0);
-}
-
-/* The whole log, as the steps array. Returns the number of node visits (miss + inner + leaf). */
-static unsigned print_steps(const RtKernelData *kd, const steplog *l)
-{
-    replay rp = replay_start(l->ray);
-    unsigned visits = 0;
-    em_open("steps", 1, 0);
-    for (size_t i = 0; i < l->n; ++i)
-        visits += (unsigned)replay_step(kd, &rp, l, i, NULL, 1, 0);
-    em_close(1);
-    return visits;
 }
 
 /* ---------------------------------------------------------------- the pixel's neighbourhood */
@@ -1262,186 +1260,6 @@ static rt_status compare_exr(const char *path, const RtFrame *f, const pixel_opt
 }
 #endif
 
-#ifdef RT_HAVE_EXR
-/* ---------------------------------------------------------------- --from F.exr
- * render's EXR header carries its configuration as JSON (ropetrace.configuration); the options
- * that set the frame and the tree are read back from it and put before the command line's own
- * (so those override), and --compare F.exr is implied. The scene comes from the file too. */
-static const char *json_at(const char *j, const char *key)
-{
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\": ", key);
-    const char *v = strstr(j, pat);
-    return v ? v + strlen(pat) : NULL;
-}
-
-static int json_num(const char *j, const char *key, double *out)
-{
-    const char *v = json_at(j, key);
-    char *end = NULL;
-    if (!v)
-        return 0;
-    *out = strtod(v, &end);
-    return end != v;
-}
-
-/* "[a, b, c]" as "a,b,c" */
-static int json_vec3(const char *j, const char *key, char *out, size_t size)
-{
-    const char *v = json_at(j, key);
-    double a[3];
-    if (!v || *v != '[' || sscanf(v, "[%lf, %lf, %lf]", &a[0], &a[1], &a[2]) != 3)
-        return 0;
-    snprintf(out, size, "%.17g,%.17g,%.17g", a[0], a[1], a[2]);
-    return 1;
-}
-
-static int json_str(const char *j, const char *key, char *out, size_t size)
-{
-    const char *v = json_at(j, key);
-    if (!v || *v != '"')
-        return 0;
-    size_t n = 0;
-    for (++v; *v && *v != '"' && n + 1 < size; ++v) {
-        if (*v == '\\' && v[1])
-            ++v;
-        out[n++] = *v;
-    }
-    out[n] = 0;
-    return *v == '"';
-}
-
-typedef struct from_args {
-    char **argv;
-    int argc;
-    char pool[8192];
-    size_t used;
-} from_args;
-
-static void from_push(from_args *a, const char *s)
-{
-    size_t n = strlen(s) + 1;
-    if (a->used + n > sizeof a->pool)
-        return; /* cannot happen: a few short options */
-    memcpy(a->pool + a->used, s, n);
-    a->argv[a->argc++] = a->pool + a->used;
-    a->used += n;
-}
-
-static void from_opt(from_args *a, const char *opt, const char *fmt, double v)
-{
-    char buf[64];
-    from_push(a, opt);
-    snprintf(buf, sizeof buf, fmt, v);
-    from_push(a, buf);
-}
-
-/* argv with --from F replaced by the recorded options, --compare F and the recorded scene. */
-static rt_status from_exr(const char *path, int argc, char **argv, from_args *a)
-{
-    char *j = NULL;
-    if (rt_exr_read_attr(path, "ropetrace.configuration", &j) != RT_OK) {
-        char why[512]; /* rt_fail overwrites the message it would format */
-        snprintf(why, sizeof why, "%s", rt_last_error());
-        return rt_fail(RT_ERR_INPUT, "--from %s", why); /* a bad input file: exit 2 */
-    }
-    if (!j)
-        return rt_fail(RT_ERR_INPUT, "%s: no ropetrace.configuration in its header (not written by render)", path);
-    a->argv = calloc((size_t)argc + 48, sizeof *a->argv);
-    if (!a->argv) {
-        free(j);
-        return rt_fail(RT_ERR_RUNTIME, "pixel: out of memory");
-    }
-    char scene[4096], buf[256], eye[160], target[160], up[160];
-    double w, h, v;
-    if (!json_str(j, "scene", scene, sizeof scene) || !json_num(j, "width", &w) || !json_num(j, "height", &h)) {
-        free(j);
-        return rt_fail(RT_ERR_INPUT, "%s: its ropetrace.configuration has no scene or size", path);
-    }
-    from_push(a, argv[0]);
-    snprintf(buf, sizeof buf, "%.0fx%.0f", w, h);
-    from_push(a, "--size");
-    from_push(a, buf);
-    if (json_num(j, "spp", &v))
-        from_opt(a, "--spp", "%.0f", v);
-    if (json_num(j, "bounces", &v))
-        from_opt(a, "--bounces", "%.0f", v);
-    if (json_num(j, "indirect_scale", &v)) {
-        from_opt(a, "--indirect-scale", "%.0f", v);
-        if (v == 2.0 && json_str(j, "upsample", buf, sizeof buf)) {
-            from_push(a, "--upsample");
-            from_push(a, buf);
-        }
-    }
-    if (json_num(j, "seed", &v))
-        from_opt(a, "--seed", "%.0f", v);
-    if (json_num(j, "env_defaulted", &v) && v == 0.0 && json_vec3(j, "env", buf, sizeof buf)) {
-        from_push(a, "--env");
-        from_push(a, buf);
-    }
-    const char *nee = json_at(j, "nee");
-    if (nee && !strncmp(nee, "true", 4))
-        from_push(a, "--nee");
-    if (json_str(j, "source", buf, sizeof buf)) {
-        if (!strcmp(buf, "file") && json_num(j, "index", &v)) {
-            from_opt(a, "--camera", "%.0f", v);
-        } else if (!strcmp(buf, "cli") && json_vec3(j, "eye", eye, sizeof eye) &&
-                   json_vec3(j, "target", target, sizeof target) && json_vec3(j, "up", up, sizeof up)) {
-            from_push(a, "--eye");
-            from_push(a, eye);
-            from_push(a, "--target");
-            from_push(a, target);
-            from_push(a, "--up");
-            from_push(a, up);
-        }
-    }
-    if (json_num(j, "time", &v))
-        from_opt(a, "--time", "%.17g", v);
-    if (json_num(j, "animation", &v))
-        from_opt(a, "--animation", "%.0f", v);
-    if (json_str(j, "builder", buf, sizeof buf)) {
-        from_push(a, "--builder");
-        from_push(a, buf);
-    }
-    if (json_num(j, "max_leaf", &v))
-        from_opt(a, "--max-leaf", "%.0f", v);
-    if (json_num(j, "flatten", &v) && v != 0.0)
-        from_push(a, "--flatten");
-    free(j);
-    int compare = 0;
-    for (int i = 1; i < argc; ++i) {
-        if (!strcmp(argv[i], "--from")) {
-            ++i;
-            continue;
-        }
-        if (!strncmp(argv[i], "--from=", 7))
-            continue;
-        compare |= !strcmp(argv[i], "--compare") || !strncmp(argv[i], "--compare=", 10) ||
-                   !strcmp(argv[i], "--backend=both") || (!strcmp(argv[i], "--backend") && i + 1 < argc &&
-                                                          !strcmp(argv[i + 1], "both"));
-        a->argv[a->argc++] = argv[i];
-    }
-    if (!compare) {
-        from_push(a, "--compare");
-        from_push(a, path);
-    }
-    from_push(a, scene);
-    a->argv[a->argc] = NULL;
-    return RT_OK;
-}
-
-/* The value of --from F or --from=F, or NULL. */
-static const char *from_path(int argc, char **argv)
-{
-    for (int i = 1; i < argc; ++i) {
-        if (!strcmp(argv[i], "--from"))
-            return i + 1 < argc ? argv[i + 1] : "";
-        if (!strncmp(argv[i], "--from=", 7))
-            return argv[i] + 7;
-    }
-    return NULL;
-}
-#endif
 
 static int pixel_run(int argc, char **argv)
 {
@@ -1584,16 +1402,15 @@ static int pixel_run(int argc, char **argv)
 int rt_cmd_pixel(int argc, char **argv)
 {
 #ifdef RT_HAVE_EXR
-    const char *from = from_path(argc, argv);
+    const char *from = rt_pixel_from_path(argc, argv);
     if (from && !*from)
         return rt_cli_usage("pixel", "--from needs a FILE.exr written by render");
     if (from) {
-        from_args *fa = calloc(1, sizeof *fa);
-        rt_status fs = fa ? from_exr(from, argc, argv, fa) : rt_fail(RT_ERR_RUNTIME, "pixel: out of memory");
-        int rc = fs == RT_OK ? pixel_run(fa->argc, fa->argv) : rt_cli_fail(fs);
-        if (fa)
-            free(fa->argv);
-        free(fa);
+        int fargc = 0;
+        char **fargv = NULL;
+        rt_status fs = rt_pixel_from_exr(from, argc, argv, &fargc, &fargv);
+        int rc = fs == RT_OK ? pixel_run(fargc, fargv) : rt_cli_fail(fs);
+        rt_pixel_from_free(fargv);
         return rc;
     }
 #endif

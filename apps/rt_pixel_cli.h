@@ -14,6 +14,15 @@ void rt_help_pixel(FILE *out);
 int rt_cmd_compare(int argc, char **argv);
 void rt_help_compare(FILE *out);
 
+#ifdef RT_HAVE_EXR
+/* --from F or --from=F on the command line: F, "" when F is missing, or NULL (pixel_from.c). */
+const char *rt_pixel_from_path(int argc, char **argv);
+/* argv with --from F replaced by the options recorded in F's header, --compare F (unless given,
+ * or --backend both) and the recorded scene; free it with rt_pixel_from_free. */
+rt_status rt_pixel_from_exr(const char *path, int argc, char **argv, int *out_argc, char ***out_argv);
+void rt_pixel_from_free(char **argv);
+#endif
+
 #ifdef RT_HAVE_GL
 /* `pixel --backend both` on npix pixels of one frame (what `compare` runs): the GL step-log
  * variant renders the frame once for each pixel's primary ray and each bounce ray of path

@@ -7,8 +7,8 @@ identical SCENE [ARGS...]: compare exits 0, reports 0 differing pixels in every 
 perturbed: a node that the centre pixel's primary ray enters on builtin:cornell (taken from that
     ray's GL step log, not written here) is moved off its box on GL only by the run-time define
     RT_GL_DEFINES=RT_PERTURB_NODE=N; compare must exit 1 and report the divergence at a visit of
-    node N (GL: box miss, CPU: box hit), at the event where the explained pixel's own log first
-    visits N.
+    node N (GL: box miss, CPU: box hit) of the centre pixel (compare --pixel), at the event where
+    that pixel's log first visits N.
 """
 import json
 import os
@@ -87,14 +87,12 @@ def perturbed(exe, shared):
         fail("the centre ray enters no inner mesh node")
     n = cand[1 if len(cand) > 1 else 0]["node_index"]
     env = dict(os.environ, RT_GL_DEFINES="RT_PERTURB_NODE=%d" % n)
-    p = run([exe, "compare", scene] + ARGS, env=env)
+    p = run([exe, "compare", scene, "--pixel", "%d,%d" % (cx, cy)] + ARGS, env=env)
     if p.returncode != 1:
         fail("perturbed compare exited %d, expected 1" % p.returncode)
     out = p.stdout
-    m = re.search(r"^pixel: \((\d+), (\d+)\)$", out, re.M)
-    if not m:
-        fail("no pixel explained")
-    px, py = int(m.group(1)), int(m.group(2))
+    if not re.search(r"^final: [1-9]\d* of ", out, re.M):
+        fail("the perturbed node changed no final pixel")
     m = re.search(r"^primary:\n\s+result: DIFFERENT\n\s+event: (\d+)\n\s+cpu: (.*)\n\s+gl: (.*)$", out, re.M)
     if not m:
         fail("no primary divergence reported")
@@ -102,11 +100,11 @@ def perturbed(exe, shared):
     for side, text, box in (("cpu", cpu, "box hit"), ("gl", gl, "box miss")):
         if "node_index %d," % n not in text or box not in text or "source core/kernels/traverse.h:" not in text:
             fail("%s side: expected node_index %d with '%s' and the kernel line: %s" % (side, n, box, text))
-    # the explained pixel's own unperturbed log: the divergence is its first visit of node n
-    p = run([exe, "pixel", scene, "--pixel", "%d,%d" % (px, py), "--backend", "gl", "--steps", "--json"] + ARGS)
-    want = events_before_first_visit(json.loads(p.stdout)["primary"]["steps"], n)
+    # the pixel's unperturbed log: the divergence is its first visit of node n
+    want = events_before_first_visit(steps, n)
     if want != event:
         fail("divergence reported at event %d, the pixel's first visit of node %d is event %s" % (event, n, want))
+    px, py = cx, cy
     print("ok: RT_PERTURB_NODE=%d reported at pixel (%d, %d), event %d" % (n, px, py, event))
 
 
