@@ -46,3 +46,11 @@ cmp '${RT_DEPTH_OUT}/gl.png' '${RT_DEPTH_OUT}/cpu.png' || exit 1; done")
   add_test(NAME depth_cli_gl_platform_cpu COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2
            $<TARGET_FILE:ropetrace> depth builtin:cornell --gl-platform egl -o ${RT_DEPTH_OUT}/x.png)
 endif()
+# exit 3: a backend that cannot run (here GL, whose shaders a bad run-time define breaks)
+if(TARGET ropetrace AND TARGET rt_backend_gl)
+  add_test(NAME compare_cli_backend_fails
+           COMMAND ${CMAKE_COMMAND} -E env RT_GL_DEFINES=RT_PERTURB_NODE=nonsense
+                   sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 3 $<TARGET_FILE:ropetrace> compare builtin:cornell
+                   --size 8x6 --spp 1 --quiet)
+  set_tests_properties(compare_cli_backend_fails PROPERTIES ENVIRONMENT "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
+endif()
