@@ -8,8 +8,9 @@ if(TARGET ropetrace AND TARGET rt_backend_gl)
   set(RT_COMPARE_ENV "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
   if(RT_PYTHON3_COMPARE)
     set(RT_COMPARE_CHECK ${RT_PYTHON3_COMPARE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_check.py)
+    # --nee: the next-event indirect pass uses all 16 storage blocks llvmpipe allows, the step log included
     add_test(NAME compare_cornell COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
-             builtin:cornell)
+             builtin:cornell --nee)
     foreach(scene two_cylinder_engine/2CylinderEngine.glb damaged_helmet/DamagedHelmet.glb)
       get_filename_component(name ${scene} NAME_WE)
       add_test(NAME compare_${name} COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
