@@ -58,6 +58,15 @@ rt_status rt_gl_debug_run(const rt_gl_render_run *run, const rt_accel *accel, co
     memset(logs, 0, n * sizeof *logs);
     if (out)
         memset(out, 0, sizeof *out);
+    /* a smaller capacity makes the overflow report testable (tests/compare.cmake) */
+    const char *env = getenv("RT_GL_STEP_LOG_CAP");
+    if (env && *env) {
+        char *end = NULL;
+        unsigned long v = strtoul(env, &end, 10);
+        if (*end || v == 0 || v > cap)
+            return rt_fail(RT_ERR_INPUT, "RT_GL_STEP_LOG_CAP=%s: not a whole number in 1..%u", env, cap);
+        cap = (uint32_t)v;
+    }
     rt_gl_desc desc;
     rt_gl_desc_init(&desc);
     desc.platform = run->platform;

@@ -23,7 +23,8 @@ typedef struct rt_gl_debug_log {
     RtHit hit;
 } rt_gl_debug_log;
 
-/* n targets, up to cap events each; logs[n] are filled (free them with rt_gl_debug_log_free).
+/* n targets, up to cap events each ($RT_GL_STEP_LOG_CAP may lower it); logs[n] are filled (free
+ * them with rt_gl_debug_log_free).
  * out (may be NULL) receives the first render's pass images. */
 rt_status rt_gl_debug_run(const rt_gl_render_run *run, const rt_accel *accel, const rt_render_data *rd,
                           const RtFrame *frame, const rt_gl_debug_target *targets, uint32_t n,

@@ -55,3 +55,12 @@ if(TARGET ropetrace AND TARGET rt_backend_gl)
                    --size 8x6 --spp 1 --quiet)
   set_tests_properties(compare_cli_backend_fails PROPERTIES ENVIRONMENT "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
 endif()
+# a step log longer than its buffer is an error naming both counts, never a shorter log
+if(TARGET ropetrace AND TARGET rt_backend_gl)
+  add_test(NAME pixel_gl_log_overflow
+           COMMAND ${CMAKE_COMMAND} -E env RT_GL_STEP_LOG_CAP=4
+                   sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 1 $<TARGET_FILE:ropetrace> pixel builtin:cornell
+                   --size 8x6 --spp 1 --pixel 4,3 --backend gl --steps)
+  set_tests_properties(pixel_gl_log_overflow PROPERTIES ENVIRONMENT "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true"
+                       PASS_REGULAR_EXPRESSION "overflowed: [0-9]+ events, room for 4" FAIL_REGULAR_EXPRESSION "FAIL:")
+endif()
