@@ -8,6 +8,16 @@
 static int rt_test_failures;
 static int rt_test_checks;
 
+/* splitmix64 on *state, as a double in [0, 1): the tests' reproducible randomness */
+static inline double rt_test_u01(unsigned long long *state)
+{
+    unsigned long long z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+}
+
 #define CHECK(cond, ...)                                                                          \
     do {                                                                                          \
         ++rt_test_checks;                                                                         \

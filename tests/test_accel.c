@@ -13,15 +13,8 @@
         REQUIRE(st_ == RT_OK, __VA_ARGS__);                                                       \
     } while (0)
 
-static uint64_t rng_state = 12345;
-static double rnd(void)
-{
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
+static unsigned long long rng_state = 12345;
+static double rnd(void) { return rt_test_u01(&rng_state); }
 
 /* A mesh of separate random triangles (3 vertices each) in the unit cube; bad[] lists triangle
  * ids made degenerate or non-finite. */

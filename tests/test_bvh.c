@@ -17,15 +17,8 @@ typedef struct soup {
     float *bmin, *bmax, *centroid;
 } soup;
 
-static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static double rnd(void) /* splitmix64 -> [0, 1) */
-{
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
-}
+static unsigned long long rng_state = 0x9E3779B97F4A7C15ull;
+static double rnd(void) { return rt_test_u01(&rng_state); }
 
 static void soup_alloc(soup *s, uint32_t n)
 {
