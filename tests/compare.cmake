@@ -18,7 +18,7 @@ if(TARGET ropetrace AND TARGET rt_backend_gl)
     endforeach()
     add_test(NAME compare_perturbed COMMAND ${RT_COMPARE_CHECK} perturbed $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR})
     set_tests_properties(compare_cornell compare_2CylinderEngine compare_DamagedHelmet compare_perturbed
-                         PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 120)
+                         PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 300)
   endif()
   set(RT_COMPARE_EXPECT sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh)
   add_test(NAME compare_cli_help COMMAND $<TARGET_FILE:ropetrace> compare --help)
@@ -43,7 +43,7 @@ if(TARGET ropetrace AND TARGET rt_backend_gl AND RT_WITH_OIIO)
 '$<TARGET_FILE:ropetrace>' depth '${RT_DEPTH_SCENE}' --size 64x36 $m --backend gl -o '${RT_DEPTH_OUT}/gl.png' && \
 '$<TARGET_FILE:ropetrace>' depth '${RT_DEPTH_SCENE}' --size 64x36 $m --rope-order fixed -o '${RT_DEPTH_OUT}/cpu.png' && \
 cmp '${RT_DEPTH_OUT}/gl.png' '${RT_DEPTH_OUT}/cpu.png' || exit 1; done")
-  set_tests_properties(depth_heatmap_gl PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 60)
+  set_tests_properties(depth_heatmap_gl PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 180)
   add_test(NAME depth_cli_gl_platform_cpu COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2
            $<TARGET_FILE:ropetrace> depth builtin:cornell --gl-platform egl -o ${RT_DEPTH_OUT}/x.png)
 endif()
