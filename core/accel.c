@@ -222,7 +222,8 @@ static rt_status rt_accel_scene_tree(rt_accel *a, const rt_scene *scene, const r
         }
         /* The kernels test the mesh tree with L^-1 ((o - T_hi) - T_lo), which is the world ray
          * moved by up to |L| (6u |L^-1| |o - T| + 4u t |L^-1| |d|) (xform.h). The t part is
-         * the slab test's relative widening (16u, for kappa = max row of |L| |L^-1| up to 1.6);
+         * inside the slab test's widening (288u of the box's kz reach in t, which bounds |t| of
+         * any exact hit: 6.4u of it for kappa = max row of |L| |L^-1| up to 1.6, intersect.h);
          * the |o - T| part, for a ray that reaches the box (|o - T| <= R + t |d|, R = the box's
          * reach from T), is this widening, 2^-20 kappa R = 16u kappa R: a box never culls a hit
          * its instance's mesh tree reports. */

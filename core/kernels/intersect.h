@@ -71,10 +71,9 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
  * Conservative in the manner of Ize 2013 / pbrt: each slab distance is t = fl(fl(b - o) * r) with
  * r = rt_rcp(d) = (1/d)(1 + rho). With u = 2^-24 and rt_rcp's bound RT_RCP_MAX_ULP = 0.503 ulp,
  * |rho| <= 0.503 * 2^-23 = 1.006 u, so t = t_exact (1 + d1)(1 + rho)(1 + d2), |d1|, |d2| <= u:
- * the relative error is at most 3.006 u + O(u^2). Widening the interval by a factor (1 +- P),
- * itself rounded (another u), keeps every exact intersection inside when P >= 4.006 u + O(u^2),
- * i.e. P > 2^-22. RT_SLAB_PAD uses 2^-20 = 16 u. The widening is applied by sign (tnear moves
- * down, tfar up) so negative tmin works, and by multiplication so +-inf stays +-inf.
+ * the relative error is at most 3.006 u + O(u^2). The computed near end tn (a max of such t) is
+ * then at most Tn + 3.006 u |Tn| (x -> x (1 +- 3.006 u) is increasing), the far end tf at least
+ * Tf - 3.006 u |Tf|, Tn and Tf the exact ends.
  *
  * That covers the box, not the triangle test's own error in t, which is absolute, not relative
  * to t: rt_intersect_tri computes t = sum(e_i s_i) / sum(e_i) with the edge functions e_i all of
@@ -85,15 +84,25 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
  * (u) add 7.006 u max|s_i|. So the reported t is in [min t_i, max t_i] +- 10.012 u M,
  * M = max|t_i| (+ O(u^2)): near t = 0 on a big triangle that is far more than ulps of t (a ray
  * leaving a surface, a tmin = tmax = t query, equal-t ties decided on a neighbour's t). Every
- * vertex of a triangle in the box lies between the box's kz faces, so M <= max(|t0|, |t1|) of
- * the box's kz slab (computed to 3.006 u). The interval is therefore widened, after the relative
- * factor, by RT_SLAB_ABS * that maximum, with RT_SLAB_ABS = 2^-16 = 256 u: 10.012 u for the
- * kz-plane errors plus the rounding of the pad itself, and the rest (x25) for the other axes,
- * where the reported t is off the exact hit by the edge-function weights' error times the
- * triangle's extent (well conditioned triangles; slivers and grazing rays beyond that are the
- * documented grazing cases). Cost: the box keeps at most 2^-16 of its own kz extent in t more.
- * The pad is clamped to 2^100 so inf - pad never gives NaN (kz slab values overflow only for
- * coordinates beyond the documented 2^60 range).
+ * vertex of a triangle in the box lies between the box's kz faces, so M <= K, K = max(|t0|, |t1|)
+ * of the box's exact kz slab, computed as mk to 3.006 u.
+ *
+ * One absolute widening covers both: the interval becomes [tn - P, tf + P] with P = 288 u mk
+ * (2^-16 + 2^-19). Whenever the exact interval [Tn, Tf] is not empty, -K <= Tn <= Tf <= K (the kz
+ * slab contains it), so the relative error above is at most 3.006 u K, and the reported t of a
+ * triangle in the box at most 10.012 u K outside it; with the two roundings of tn - P and
+ * tf + P (u (K + P) each) that is under 15 u K of the 288 u K: the rest (x19) is left for the
+ * other axes, where the reported t is off the exact hit by the edge-function weights' error
+ * times the triangle's extent (well conditioned triangles; slivers and grazing rays beyond that
+ * are the documented grazing cases). An empty exact interval can only be accepted, never the
+ * other way round, so culling is conservative. This accepts every box that the previous form
+ * (a relative factor 1 +- 2^-20 by sign, then 2^-16 mk) accepted: that form accepts only with
+ * |tn|, |tf| <= mk (1 + 545 u), where 288 u mk covers its 16 u |t| + 256 u mk plus a rounding;
+ * it is one subtraction per end instead of a comparison, a select, a product and a subtraction,
+ * on the path from a node's load to the next node's index. Cost: the box keeps at most
+ * 2^-16 + 2^-19 of its own kz extent in t more. P is clamped to 2^127 so inf - P never gives NaN
+ * (kz slab values overflow only for coordinates beyond the documented 2^60 range); the clamp
+ * still exceeds the previous form's widening for every finite mk.
  *
  * Zero (or denormal) direction components: rt_rcp gives +-2^64, finite, so no product is NaN;
  * but an origin exactly on a face would give 0 * 2^64 = 0 instead of an unbounded interval (and
@@ -101,10 +110,8 @@ RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
  * lo <= o <= hi (faces included), else nothing. NaN-free for finite bounds and origin; a product
  * may overflow to +-inf (|b - o| * |r| >= 2^128), which only widens or empties as it should. kz
  * (the largest |d| axis) is never such an axis for a usable ray. */
-#define RT_SLAB_PAD_DOWN_BITS 0x3F7FFFF0u /* 1 - 2^-20 */
-#define RT_SLAB_PAD_UP_BITS 0x3F800008u   /* 1 + 2^-20 */
-#define RT_SLAB_ABS_BITS 0x37800000u      /* 2^-16 */
-#define RT_SLAB_ABS_MAX_BITS 0x71800000u  /* 2^100 */
+#define RT_SLAB_PAD_BITS 0x37900000u     /* 2^-16 + 2^-19 = 288 u */
+#define RT_SLAB_PAD_MAX_BITS 0x7F000000u /* 2^127 */
 
 /* (near, far) of one axis' slab; zero_axis: the ray's flag, so the common ray (no zero
  * component) skips the per-axis test */
@@ -131,13 +138,9 @@ RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
     RT_PRECISE float tf = rt_minf(rt_minf(sx.y, sy.y), sz.y);
     RT_PRECISE vec2 sk = r.kz == 0u ? sx : (r.kz == 1u ? sy : sz);
     RT_PRECISE float mk = rt_maxf(rt_absf(sk.x), rt_absf(sk.y));
-    RT_PRECISE float pad = rt_minf(mk * rt_as_float(RT_SLAB_ABS_BITS), rt_as_float(RT_SLAB_ABS_MAX_BITS));
-    RT_PRECISE float pdown = rt_as_float(RT_SLAB_PAD_DOWN_BITS);
-    RT_PRECISE float pup = rt_as_float(RT_SLAB_PAD_UP_BITS);
-    RT_PRECISE float tnr = tn * (tn > 0.0f ? pdown : pup);
-    RT_PRECISE float tfr = tf * (tf > 0.0f ? pup : pdown);
-    RT_PRECISE float tnp = tnr - pad;
-    RT_PRECISE float tfp = tfr + pad;
+    RT_PRECISE float pad = rt_minf(mk * rt_as_float(RT_SLAB_PAD_BITS), rt_as_float(RT_SLAB_PAD_MAX_BITS));
+    RT_PRECISE float tnp = tn - pad;
+    RT_PRECISE float tfp = tf + pad;
     RT_PRECISE float a = rt_maxf(tnp, tmin);
     RT_PRECISE float b = rt_minf(tfp, tmax);
     return a <= b;
