@@ -4,6 +4,7 @@
 /* the timed traversal has no counters; --stats counts nodes in an untimed pass (rays_count.c) */
 #define RT_TRAVERSE_STATS 0
 #include "core/kernels/traverse.h"
+#include "core/rt_bvh.h"
 #ifdef RT_HAVE_EMBREE
 #include "rt_embree.h"
 #endif
@@ -168,42 +169,71 @@ static RtHit occluded_hit(bool occluded)
     return h;
 }
 
+/* Rays are gathered into trace order and hits scattered back a group at a time: the gathers
+ * and scatters of a group are independent loads and stores the CPU overlaps, where reading each
+ * ray and writing each hit inside the traversal loop added two cache misses per ray to its
+ * dependent chain (the batch is larger than the caches and the order is a permutation). */
+#define RT_TRACE_GROUP 256
+
 static void trace_cpu(void *arg, size_t b, size_t e, int worker)
 {
     rays_job *job = arg;
     RtTraceStats st = {0, 0, 0}; /* not touched: RT_TRAVERSE_STATS 0 */
+    RtRay ray[RT_TRACE_GROUP];
+    RtHit hit[RT_TRACE_GROUP];
     (void)worker;
-    for (size_t k = b; k < e; ++k) {
-        size_t i = job->perm ? job->perm[k] : k;
-        if (job->any)
-            job->hits[i] = occluded_hit(rt_trace_any(&job->kd, job->rays[i], &st));
-        else
-            job->hits[i] = rt_trace_closest(&job->kd, job->rays[i], &st);
+    for (size_t g = b; g < e; g += RT_TRACE_GROUP) {
+        size_t m = e - g < RT_TRACE_GROUP ? e - g : RT_TRACE_GROUP;
+        for (size_t k = 0; k < m; ++k)
+            ray[k] = job->rays[job->perm ? job->perm[g + k] : g + k];
+        for (size_t k = 0; k < m; ++k)
+            hit[k] = job->any ? occluded_hit(rt_trace_any(&job->kd, ray[k], &st))
+                              : rt_trace_closest(&job->kd, ray[k], &st);
+        for (size_t k = 0; k < m; ++k)
+            job->hits[job->perm ? job->perm[g + k] : g + k] = hit[k];
     }
 }
 
-/* With per-direction rope orders (header.node_order_stride != 0) each of the six node copies
- * serves the rays of one direction class: tracing the rays class by class (a stable counting
- * sort, part of the timed work) keeps one copy in the caches at a time instead of all six. */
-static uint32_t *group_by_order(const RtRay *rays, size_t n)
+/* The order the cpu traces the rays in (part of the timed work; hits do not depend on it):
+ * by direction class (rt_dir_order), and within a class by the Morton code of the origin in the
+ * batch's origin bounds. With per-direction rope orders each class walks its own node copy, so
+ * the classes keep one copy in the caches at a time instead of all six; within a class, rays
+ * from nearby origins with similar directions visit mostly the same nodes and triangles, so
+ * consecutive rays find them in the caches (issue 10's random rays, given in random order:
+ * about 1.35x faster, with the gather in trace_cpu). */
+static uint32_t *trace_order(const RtRay *rays, size_t n)
 {
     uint32_t *perm = malloc((n ? n : 1) * sizeof *perm);
-    unsigned char *cls = malloc(n ? n : 1);
-    if (!perm || !cls) {
+    uint32_t *order = malloc((n ? n : 1) * sizeof *order);
+    uint32_t *code = malloc((n ? n : 1) * sizeof *code);
+    if (!perm || !order || !code) {
         free(perm);
-        free(cls);
+        free(order);
+        free(code);
         return NULL; /* the rays as given: only slower */
     }
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < n; ++i)
+        for (int a = 0; a < 3; ++a) {
+            float c = v3_get(rays[i].org, (uint)a);
+            if (isfinite(c)) {
+                lo[a] = fminf(lo[a], c);
+                hi[a] = fmaxf(hi[a], c);
+            }
+        }
     size_t start[7] = {0};
     for (size_t i = 0; i < n; ++i) {
-        cls[i] = (unsigned char)rt_dir_order(rays[i].dir);
-        start[cls[i] + 1]++;
+        code[i] = rt_morton3(rays[i].org.x, rays[i].org.y, rays[i].org.z, lo, hi);
+        order[i] = (uint32_t)i;
+        start[rt_dir_order(rays[i].dir) + 1]++;
     }
+    rt_morton_sort(code, order, perm, (uint32_t)n);
     for (int c = 0; c < 6; ++c)
         start[c + 1] += start[c];
-    for (size_t i = 0; i < n; ++i)
-        perm[start[cls[i]]++] = (uint32_t)i;
-    free(cls);
+    for (size_t k = 0; k < n; ++k)
+        perm[start[rt_dir_order(rays[order[k]].dir)]++] = order[k];
+    free(order);
+    free(code);
     return perm;
 }
 
@@ -383,7 +413,7 @@ int rt_cmd_rays(int argc, char **argv)
 #endif
         if (!gl) {
             t0 = rt_cli_now_us();
-            uint32_t *perm = job->kd.header.node_order_stride && n <= UINT32_MAX ? group_by_order(rays, n) : NULL;
+            uint32_t *perm = n <= UINT32_MAX ? trace_order(rays, n) : NULL;
             job->perm = perm;
             rt_parallel_for(n, 4096, o.threads, trace_cpu, job);
             t1 = rt_cli_now_us();
