@@ -1,10 +1,10 @@
 /* cmd_rays.c - `ropetrace rays`: batch ray queries from a binary file, answered by the roped
  * traversal (cpu) or by Embree (the oracle). */
+#define _DEFAULT_SOURCE /* madvise's MADV_HUGEPAGE */
 #include "rt_cli.h"
 /* the timed traversal has no counters; --stats counts nodes in an untimed pass (rays_count.c) */
 #define RT_TRAVERSE_STATS 0
 #include "core/kernels/traverse.h"
-#include "core/rt_bvh.h"
 #ifdef RT_HAVE_EMBREE
 #include "rt_embree.h"
 #endif
@@ -15,6 +15,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST };
 
@@ -195,21 +196,40 @@ static void trace_cpu(void *arg, size_t b, size_t e, int worker)
 }
 
 /* The order the cpu traces the rays in (part of the timed work; hits do not depend on it):
- * by direction class (rt_dir_order), and within a class by the Morton code of the origin in the
- * batch's origin bounds. With per-direction rope orders each class walks its own node copy, so
- * the classes keep one copy in the caches at a time instead of all six; within a class, rays
+ * by direction class (rt_dir_order), and within a class by the Morton code of the origin's cell
+ * in a 16^3 grid over the batch's origin bounds, in one counting sort (stable: rays of one
+ * bucket keep their order). With per-direction rope orders each class walks its own node copy,
+ * so the classes keep one copy in the caches at a time instead of all six; within a class, rays
  * from nearby origins with similar directions visit mostly the same nodes and triangles, so
- * consecutive rays find them in the caches (issue 10's random rays, given in random order:
- * about 1.35x faster, with the gather in trace_cpu). */
+ * consecutive rays find them in the caches. Issue 10's random rays (given in random order):
+ * about 1.35x faster; finer cells (up to 2^10 per axis, a full radix sort) bought no more. */
+#define RT_TRACE_CELL_BITS 4
+#define RT_TRACE_BUCKETS (6u << (3 * RT_TRACE_CELL_BITS))
+
+/* Scratch of the timed window in 2 MiB pages where the kernel allows it: a first touch of a 4 KiB
+ * page costs about 11 us on the development VM (2.8 ms per MiB, 27 ms for issue 10's batch), a
+ * 2 MiB page about 0.4 us per 4 KiB of it. */
+static void *big_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    size_t size = (bytes + huge - 1) / huge * huge;
+    void *p = aligned_alloc(huge, size ? size : huge);
+#ifdef MADV_HUGEPAGE
+    if (p)
+        (void)madvise(p, size ? size : huge, MADV_HUGEPAGE); /* only a hint: 4 KiB pages otherwise */
+#endif
+    return p;
+}
+
 static uint32_t *trace_order(const RtRay *rays, size_t n)
 {
-    uint32_t *perm = malloc((n ? n : 1) * sizeof *perm);
-    uint32_t *order = malloc((n ? n : 1) * sizeof *order);
-    uint32_t *code = malloc((n ? n : 1) * sizeof *code);
-    if (!perm || !order || !code) {
+    uint32_t *perm = big_alloc(n * sizeof *perm);
+    uint16_t *key = big_alloc(n * sizeof *key);
+    uint32_t *start = calloc(RT_TRACE_BUCKETS + 1, sizeof *start);
+    if (!perm || !key || !start) {
         free(perm);
-        free(order);
-        free(code);
+        free(key);
+        free(start);
         return NULL; /* the rays as given: only slower */
     }
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -221,19 +241,27 @@ static uint32_t *trace_order(const RtRay *rays, size_t n)
                 hi[a] = fmaxf(hi[a], c);
             }
         }
-    size_t start[7] = {0};
+    const float cells = (float)(1 << RT_TRACE_CELL_BITS);
+    float scale[3];
+    for (int a = 0; a < 3; ++a)
+        scale[a] = hi[a] > lo[a] ? cells / (hi[a] - lo[a]) : 0.0f;
     for (size_t i = 0; i < n; ++i) {
-        code[i] = rt_morton3(rays[i].org.x, rays[i].org.y, rays[i].org.z, lo, hi);
-        order[i] = (uint32_t)i;
-        start[rt_dir_order(rays[i].dir) + 1]++;
+        uint32_t code = 0;
+        for (int a = 0; a < 3; ++a) {
+            float q = (v3_get(rays[i].org, (uint)a) - lo[a]) * scale[a];
+            uint32_t c = q > 0.0f ? (q < cells ? (uint32_t)q : (1u << RT_TRACE_CELL_BITS) - 1u) : 0u; /* NaN: 0 */
+            for (int bit = 0; bit < RT_TRACE_CELL_BITS; ++bit)
+                code |= ((c >> bit) & 1u) << (3 * bit + 2 - a);
+        }
+        key[i] = (uint16_t)((rt_dir_order(rays[i].dir) << (3 * RT_TRACE_CELL_BITS)) | code);
+        start[key[i] + 1]++;
     }
-    rt_morton_sort(code, order, perm, (uint32_t)n);
-    for (int c = 0; c < 6; ++c)
-        start[c + 1] += start[c];
-    for (size_t k = 0; k < n; ++k)
-        perm[start[rt_dir_order(rays[order[k]].dir)]++] = order[k];
-    free(order);
-    free(code);
+    for (uint32_t k = 0; k < RT_TRACE_BUCKETS; ++k)
+        start[k + 1] += start[k];
+    for (size_t i = 0; i < n; ++i)
+        perm[start[key[i]]++] = (uint32_t)i;
+    free(key);
+    free(start);
     return perm;
 }
 
