@@ -1,5 +1,6 @@
 /* cmd_rays.c - `ropetrace rays`: batch ray queries from a binary file, answered by the roped
  * traversal (cpu) or by Embree (the oracle). */
+#define _DEFAULT_SOURCE /* madvise's MADV_HUGEPAGE */
 #include "rt_cli.h"
 /* the timed traversal has no counters; --stats counts nodes in an untimed pass (rays_count.c) */
 #define RT_TRAVERSE_STATS 0
@@ -14,6 +15,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 enum { OPT_RAYS = RT_OPT_FIRST_LOCAL, OPT_HITS, OPT_BACKEND, OPT_ANY, OPT_STATS, OPT_ROBUST };
 
@@ -168,42 +170,98 @@ static RtHit occluded_hit(bool occluded)
     return h;
 }
 
+/* Rays are gathered into trace order and hits scattered back a group at a time: the gathers
+ * and scatters of a group are independent loads and stores the CPU overlaps, where reading each
+ * ray and writing each hit inside the traversal loop added two cache misses per ray to its
+ * dependent chain (the batch is larger than the caches and the order is a permutation). */
+#define RT_TRACE_GROUP 256
+
 static void trace_cpu(void *arg, size_t b, size_t e, int worker)
 {
     rays_job *job = arg;
     RtTraceStats st = {0, 0, 0}; /* not touched: RT_TRAVERSE_STATS 0 */
+    RtRay ray[RT_TRACE_GROUP];
+    RtHit hit[RT_TRACE_GROUP];
     (void)worker;
-    for (size_t k = b; k < e; ++k) {
-        size_t i = job->perm ? job->perm[k] : k;
-        if (job->any)
-            job->hits[i] = occluded_hit(rt_trace_any(&job->kd, job->rays[i], &st));
-        else
-            job->hits[i] = rt_trace_closest(&job->kd, job->rays[i], &st);
+    for (size_t g = b; g < e; g += RT_TRACE_GROUP) {
+        size_t m = e - g < RT_TRACE_GROUP ? e - g : RT_TRACE_GROUP;
+        for (size_t k = 0; k < m; ++k)
+            ray[k] = job->rays[job->perm ? job->perm[g + k] : g + k];
+        for (size_t k = 0; k < m; ++k)
+            hit[k] = job->any ? occluded_hit(rt_trace_any(&job->kd, ray[k], &st))
+                              : rt_trace_closest(&job->kd, ray[k], &st);
+        for (size_t k = 0; k < m; ++k)
+            job->hits[job->perm ? job->perm[g + k] : g + k] = hit[k];
     }
 }
 
-/* With per-direction rope orders (header.node_order_stride != 0) each of the six node copies
- * serves the rays of one direction class: tracing the rays class by class (a stable counting
- * sort, part of the timed work) keeps one copy in the caches at a time instead of all six. */
-static uint32_t *group_by_order(const RtRay *rays, size_t n)
+/* The order the cpu traces the rays in (part of the timed work; hits do not depend on it):
+ * by direction class (rt_dir_order), and within a class by the Morton code of the origin's cell
+ * in a 16^3 grid over the batch's origin bounds, in one counting sort (stable: rays of one
+ * bucket keep their order). With per-direction rope orders each class walks its own node copy,
+ * so the classes keep one copy in the caches at a time instead of all six; within a class, rays
+ * from nearby origins with similar directions visit mostly the same nodes and triangles, so
+ * consecutive rays find them in the caches. Issue 10's random rays (given in random order):
+ * about 1.35x faster; finer cells (up to 2^10 per axis, a full radix sort) bought no more. */
+#define RT_TRACE_CELL_BITS 4
+#define RT_TRACE_BUCKETS (6u << (3 * RT_TRACE_CELL_BITS))
+
+/* Scratch of the timed window in 2 MiB pages where the kernel allows it: a first touch of a 4 KiB
+ * page costs about 11 us on the development VM (2.8 ms per MiB, 27 ms for issue 10's batch), a
+ * 2 MiB page about 0.4 us per 4 KiB of it. */
+static void *big_alloc(size_t bytes)
 {
-    uint32_t *perm = malloc((n ? n : 1) * sizeof *perm);
-    unsigned char *cls = malloc(n ? n : 1);
-    if (!perm || !cls) {
+    const size_t huge = (size_t)2 << 20;
+    size_t size = (bytes + huge - 1) / huge * huge;
+    void *p = aligned_alloc(huge, size ? size : huge);
+#ifdef MADV_HUGEPAGE
+    if (p)
+        (void)madvise(p, size ? size : huge, MADV_HUGEPAGE); /* only a hint: 4 KiB pages otherwise */
+#endif
+    return p;
+}
+
+static uint32_t *trace_order(const RtRay *rays, size_t n)
+{
+    uint32_t *perm = big_alloc(n * sizeof *perm);
+    uint16_t *key = big_alloc(n * sizeof *key);
+    uint32_t *start = calloc(RT_TRACE_BUCKETS + 1, sizeof *start);
+    if (!perm || !key || !start) {
         free(perm);
-        free(cls);
+        free(key);
+        free(start);
         return NULL; /* the rays as given: only slower */
     }
-    size_t start[7] = {0};
-    for (size_t i = 0; i < n; ++i) {
-        cls[i] = (unsigned char)rt_dir_order(rays[i].dir);
-        start[cls[i] + 1]++;
-    }
-    for (int c = 0; c < 6; ++c)
-        start[c + 1] += start[c];
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < n; ++i)
-        perm[start[cls[i]]++] = (uint32_t)i;
-    free(cls);
+        for (int a = 0; a < 3; ++a) {
+            float c = v3_get(rays[i].org, (uint)a);
+            if (isfinite(c)) {
+                lo[a] = fminf(lo[a], c);
+                hi[a] = fmaxf(hi[a], c);
+            }
+        }
+    const float cells = (float)(1 << RT_TRACE_CELL_BITS);
+    float scale[3];
+    for (int a = 0; a < 3; ++a)
+        scale[a] = hi[a] > lo[a] ? cells / (hi[a] - lo[a]) : 0.0f;
+    for (size_t i = 0; i < n; ++i) {
+        uint32_t code = 0;
+        for (int a = 0; a < 3; ++a) {
+            float q = (v3_get(rays[i].org, (uint)a) - lo[a]) * scale[a];
+            uint32_t c = q > 0.0f ? (q < cells ? (uint32_t)q : (1u << RT_TRACE_CELL_BITS) - 1u) : 0u; /* NaN: 0 */
+            for (int bit = 0; bit < RT_TRACE_CELL_BITS; ++bit)
+                code |= ((c >> bit) & 1u) << (3 * bit + 2 - a);
+        }
+        key[i] = (uint16_t)((rt_dir_order(rays[i].dir) << (3 * RT_TRACE_CELL_BITS)) | code);
+        start[key[i] + 1]++;
+    }
+    for (uint32_t k = 0; k < RT_TRACE_BUCKETS; ++k)
+        start[k + 1] += start[k];
+    for (size_t i = 0; i < n; ++i)
+        perm[start[key[i]]++] = (uint32_t)i;
+    free(key);
+    free(start);
     return perm;
 }
 
@@ -383,7 +441,7 @@ int rt_cmd_rays(int argc, char **argv)
 #endif
         if (!gl) {
             t0 = rt_cli_now_us();
-            uint32_t *perm = job->kd.header.node_order_stride && n <= UINT32_MAX ? group_by_order(rays, n) : NULL;
+            uint32_t *perm = n <= UINT32_MAX ? trace_order(rays, n) : NULL;
             job->perm = perm;
             rt_parallel_for(n, 4096, o.threads, trace_cpu, job);
             t1 = rt_cli_now_us();
