@@ -483,6 +483,8 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
             st = rt_gl_create(&desc, &b->gl);
             if (st == RT_OK)
                 st = rt_gl_renderer_create(b->gl, r->tile_set ? (uint32_t)r->tile : 0u, &b->glr);
+            if (st == RT_OK)
+                rt_gl_renderer_set_progress(b->glr, !o->quiet);
             if (st == RT_OK && !o->quiet) {
                 const rt_gl_info *info = rt_gl_get_info(b->gl);
                 fprintf(stderr, "render: GL %s (%s), %s\n", info->renderer, info->version, info->display);

@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rt_gl_render.h"
 #include "gl_internal.h"
+#include "rt_progress.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,6 +63,9 @@ struct rt_gl_renderer {
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
     uint64_t uploaded;         /* bytes sent to the GPU since the last rt_gl_renderer_take_uploaded */
     char defines[256];         /* a variant's defines before every program's own (gl_debug.c) */
+    int progress_on;           /* rt_gl_renderer_set_progress */
+    rt_progress bar;
+    char bar_pass[64];
 };
 
 /* The variant's defines, then the program's own. */
@@ -173,6 +177,8 @@ static rt_status upload_part(rt_gl_renderer *r, int b, uint64_t offset, uint64_t
     r->uploaded += bytes;
     return rt_gl_buffer_upload(r->gl, &r->buf[b], offset, bytes, data);
 }
+
+void rt_gl_renderer_set_progress(rt_gl_renderer *r, int enabled) { r->progress_on = enabled; }
 
 uint64_t rt_gl_renderer_take_uploaded(rt_gl_renderer *r)
 {
@@ -312,9 +318,26 @@ static rt_gl_dispatch pass_grid(const rt_gl_renderer *r, uint32_t w, uint32_t h)
     return d;
 }
 
+/* The progress bar's callback, only where the bar can show: it waits for every tile (glFinish) */
+static void on_progress(void *vr, uint32_t done, uint32_t total)
+{
+    rt_gl_renderer *r = vr;
+    rt_progress_update(&r->bar, r->bar_pass, done, total);
+}
+
+static void progress_grid(rt_gl_renderer *r, rt_gl_dispatch *d, const char *pass)
+{
+    if (!r->bar.enabled)
+        return;
+    snprintf(r->bar_pass, sizeof r->bar_pass, "%s", pass);
+    d->progress = on_progress;
+    d->user = r;
+}
+
 static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
 {
     rt_gl_dispatch d = pass_grid(r, w, h);
+    progress_grid(r, &d, g_pass_name[p]);
     rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[p]);
     if (st == RT_OK)
         st = rt_gl_dispatch_run(r->gl, r->prog[p], &d);
@@ -337,6 +360,9 @@ static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
     uint32_t s0 = 0;
     do { /* at least once: the last range writes the mean (or 0 paths, 0) */
         const uint32_t s1 = spp - s0 < chunk ? spp : s0 + chunk;
+        char what[64];
+        snprintf(what, sizeof what, "indirect %u/%u", s1, spp);
+        progress_grid(r, &d, what);
         rt_glt.ProgramUniform2ui(prog->id, range, s0, s1);
         if (st == RT_OK)
             st = rt_gl_dispatch_run(r->gl, prog, &d);
@@ -429,6 +455,7 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
      * is whole; the split is kept for later frames. Only the indirect pass can be split. */
     rt_gl_pass_time times[RT_GL_MAX_PASSES];
     int nt = 0, cut = 1;
+    rt_progress_begin(&r->bar, r->progress_on);
     while (st == RT_OK && cut) {
         const double t0 = host_ms();
         st = run_frame(r, frame, &cut); /* ends with the guard's read: the GPU has finished */
@@ -438,14 +465,17 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
         if (st != RT_OK || !cut)
             break;
         const uint32_t chunk = r->spp_per_dispatch ? r->spp_per_dispatch : frame->spp;
-        if (chunk <= 1u || r->spp_fixed)
+        if (chunk <= 1u || r->spp_fixed) {
+            rt_progress_end(&r->bar);
             return rt_fail(RT_ERR_RUNTIME,
                            "GL renderer: %s cut shader loops short (llvmpipe ends all loops of a group of "
                            "invocations after 65535 iterations) with %u path%s per dispatch, %ux%u, %u bounces; "
                            "use --backend cpu",
                            rt_gl_get_info(r->gl)->renderer, chunk, chunk == 1u ? "" : "s", w, h, frame->bounces);
+        }
         r->spp_per_dispatch = chunk / 4u > 1u ? chunk / 4u : 1u;
     }
+    rt_progress_end(&r->bar);
     if (st != RT_OK)
         return st;
     double ms[RT_PASS_COUNT] = {0}, total = 0.0;
@@ -523,6 +553,8 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
         st = rt_gl_renderer_create(gl, run->tile, &r);
     if (st == RT_OK)
         st = rt_gl_renderer_set_scene(r, accel, rd);
+    if (st == RT_OK) /* not for --repeat: waiting for every tile would change what it times */
+        rt_gl_renderer_set_progress(r, !run->quiet && frames == 1u);
     const uint32_t counted = frames > 1u ? frames - 1u : 1u;
     if (st == RT_OK && !(samples = calloc((size_t)counted * (RT_PASS_COUNT + 1), sizeof *samples)))
         st = rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory");

@@ -56,6 +56,9 @@ typedef struct rt_gl_scene_change {
  * the uploaded one (node, triangle, instance or emitter counts) or it is flat. */
 rt_status rt_gl_renderer_update_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd,
                                       const rt_gl_scene_change *ch);
+/* A progress bar on stderr while a frame renders (rt_progress.h: only on a terminal, after a
+ * second). It waits for every tile, so timing runs leave it off (the default). */
+void rt_gl_renderer_set_progress(rt_gl_renderer *r, int enabled);
 /* Bytes sent to the GPU (scene data and frame constants) since the last call; resets the count. */
 uint64_t rt_gl_renderer_take_uploaded(rt_gl_renderer *r);
 /* Bytes of scene data on the GPU. */

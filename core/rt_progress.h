@@ -1,6 +1,6 @@
-/* rt_progress.h - a one-line progress bar on stderr. It appears only once a render has run for a
- * second, only when stderr is a terminal, and never when disabled (--quiet), so logs and pipes
- * stay clean. */
+/* rt_progress.h - a one-line progress bar on stderr, for both backends' renders and for
+ * sequences. It appears only once a render has run for a second, only when stderr is a terminal,
+ * and never when disabled (--quiet), so logs and pipes stay clean. */
 #ifndef RT_PROGRESS_H
 #define RT_PROGRESS_H
 #include <stdint.h>
