@@ -49,6 +49,15 @@ static bool tri_in_range(const RtTri *tr)
     return ok;
 }
 
+/* triangle tr of instance gi hit at float t: the t traversal reports for it (xform.h) */
+static float refined(const RtInstance *gi, vec3 o, vec3 dir, const RtTri *tr, float t, float *t_float)
+{
+    *t_float = t;
+    return rt_inst_refine_t(*gi, o, dir, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
+                            make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]), make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]), t,
+                            0.0f, INFINITY);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size < 1 + 36)
@@ -116,7 +125,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (!rt_ray_usable(ray) || a->flat)
             continue; /* brute force below mirrors the two-level form only */
         /* brute force with the kernel's own ray set-up and triangle test, over the kept triangles */
-        float best = INFINITY;
+        float best = INFINITY, reported = NAN, reported_float = NAN;
         const RtTri *best_tri = NULL;
         for (uint32_t i = 0; i < a->header.num_instances; ++i) {
             const RtInstance *gi = &a->instances[i];
@@ -141,10 +150,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     best = tuv.x;
                     best_tri = tr;
                 }
+                if (i == h.inst && tr->prim == h.prim && rt_intersect_tri(pre, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
+                                                                          make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]),
+                                                                          make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]),
+                                                                          0.0f, INFINITY, &tuv))
+                    reported = refined(gi, o, dir, tr, tuv.x, &reported_float);
             }
         }
-        if (h.prim != RT_INVALID_ID && h.t < best)
-            abort(); /* closer than any triangle's own t (or a hit where none is): impossible */
+        /* the reported triangle's own float t is no closer than the closest one's, and the reported
+         * t is its t as traversal reports it (a grazing hit's refined in double: xform.h) */
+        if (h.prim != RT_INVALID_ID && (reported_float < best || h.t != reported))
+            abort(); /* closer than any triangle's own t, or a hit where none is: impossible */
         if (best < INFINITY && !tri_in_range(best_tri))
             continue;
         bool ray_in_range = in_range(o.x) && in_range(o.y) && in_range(o.z) && in_range(dir.x) &&
@@ -153,10 +169,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             continue;
         /* in range: a miss where brute force hits, or a farther hit, means a box was culled
          * against a smaller triangle t inside it (rt_slab's absolute widening covers the
-         * triangle test's t error, t ~ 0 on a surface included) */
-        if ((best < INFINITY) != (h.prim != RT_INVALID_ID) || (best < INFINITY && h.t != best)) {
-            fprintf(stderr, "fuzz_bvh: ray %zu o %a %a %a d %a %a %a: traversal t %a (prim %u), brute force t %a\n", r, o.x,
-                    o.y, o.z, dir.x, dir.y, dir.z, h.t, h.prim, best);
+         * triangle test's t error, t ~ 0 on a surface included); float t, as traversal decides */
+        if ((best < INFINITY) != (h.prim != RT_INVALID_ID) || (best < INFINITY && reported_float != best)) {
+            fprintf(stderr, "fuzz_bvh: ray %zu o %a %a %a d %a %a %a: traversal float t %a (prim %u), brute force t %a\n",
+                    r, o.x, o.y, o.z, dir.x, dir.y, dir.z, reported_float, h.prim, best);
             abort();
         }
     }
