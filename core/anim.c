@@ -13,29 +13,30 @@ static uint32_t path_width(int path)
     return path == 1 ? 4u : 3u;
 }
 
-/* The checks of rt_anim_sample, before any value is read. */
-static rt_status check_channel(const rt_scene *s, uint32_t a, const rt_anim_channel *ch)
+/* The checks of sample_channel, before any value is read; w: values per key (weights: the
+ * node's morph target count). */
+static rt_status check_channel(const rt_scene *s, uint32_t a, const rt_anim_channel *ch, uint32_t w)
 {
     const char *src = s->source ? s->source : "scene";
     if (ch->node < 0 || (uint32_t)ch->node >= s->num_nodes)
         return rt_fail(RT_ERR_INPUT, "%s: animation %u: target node %d out of range (%u nodes)", src, a,
                        ch->node, s->num_nodes);
-    if (ch->path < 0 || ch->path > 2)
-        return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d: path %d is not translation, rotation or scale",
-                       src, a, ch->node, ch->path);
+    if (ch->path < 0 || ch->path > 3)
+        return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d: path %d is not translation, rotation, scale or "
+                       "weights", src, a, ch->node, ch->path);
     const char *pn = path_names[ch->path];
     if (ch->interpolation < 0 || ch->interpolation > 2)
         return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d %s: unknown interpolation", src, a, ch->node, pn);
-    uint32_t w = path_width(ch->path);
-    if (ch->value_width != w)
+    const uint32_t ew = ch->path == 3 ? 1u : w; /* components of one output element */
+    if (ch->value_width != ew)
         return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d %s: output accessor has %u components per element, "
-                       "needs %s", src, a, ch->node, pn, ch->value_width, w == 4 ? "VEC4" : "VEC3");
+                       "needs %s", src, a, ch->node, pn, ch->value_width, ew == 1 ? "SCALAR" : ew == 4 ? "VEC4" : "VEC3");
     uint32_t per_key = ch->interpolation == 2 ? 3 * w : w;
     if (ch->num_keys == 0 || ch->components != per_key || !ch->times || !ch->values)
         return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d %s: %llu output elements for %u input keys "
                        "(needs %s%u per key)", src, a, ch->node, pn,
-                       (unsigned long long)ch->num_keys * ch->components / w, ch->num_keys,
-                       ch->interpolation == 2 ? "CUBICSPLINE: " : "", per_key / w);
+                       (unsigned long long)ch->num_keys * ch->components / ew, ch->num_keys,
+                       ch->interpolation == 2 ? "CUBICSPLINE: " : "", per_key / ew);
     for (uint32_t k = 0; k < ch->num_keys; ++k) {
         if (!isfinite(ch->times[k]))
             return rt_fail(RT_ERR_INPUT, "%s: animation %u: node %d %s: key time %u is not finite", src, a,
@@ -84,15 +85,15 @@ static void slerp(const double a[4], const double b_in[4], double u, double out[
         out[i] = ka * a[i] + kb * b[i];
 }
 
-rt_status rt_anim_sample(const rt_scene *s, uint32_t a, uint32_t c, double t, double out[4])
+/* Channel c of animation a at time t: w values into out (w: path_width, or a weights channel's
+ * target count). */
+static rt_status sample_channel(const rt_scene *s, uint32_t a, const rt_anim_channel *ch, double t, uint32_t w,
+                                double *out)
 {
-    if (a >= s->num_animations || c >= s->animations[a].num_channels)
-        return rt_fail(RT_ERR_INPUT, "%s: animation %u channel %u out of range", s->source ? s->source : "scene", a, c);
-    const rt_anim_channel *ch = &s->animations[a].channels[c];
-    rt_status st = check_channel(s, a, ch);
+    rt_status st = check_channel(s, a, ch, w);
     if (st != RT_OK)
         return st;
-    uint32_t w = path_width(ch->path), n = ch->num_keys, stride = ch->components;
+    uint32_t n = ch->num_keys, stride = ch->components;
     /* the value of key k: CUBICSPLINE stores (in-tangent, value, out-tangent) per key */
     uint32_t voff = ch->interpolation == 2 ? w : 0;
     uint32_t k = 0;
@@ -139,6 +140,17 @@ rt_status rt_anim_sample(const rt_scene *s, uint32_t a, uint32_t c, double t, do
     if (ch->path == 1)
         normalize4(out);
     return RT_OK;
+}
+
+rt_status rt_anim_sample(const rt_scene *s, uint32_t a, uint32_t c, double t, double out[4])
+{
+    if (a >= s->num_animations || c >= s->animations[a].num_channels)
+        return rt_fail(RT_ERR_INPUT, "%s: animation %u channel %u out of range", s->source ? s->source : "scene", a, c);
+    const rt_anim_channel *ch = &s->animations[a].channels[c];
+    if (ch->path == 3)
+        return rt_fail(RT_ERR_INPUT, "%s: animation %u channel %u: weights (sampled by rt_anim_pose)",
+                       s->source ? s->source : "scene", a, c);
+    return sample_channel(s, a, ch, t, path_width(ch->path), out);
 }
 
 void rt_anim_time_range(const rt_animation *a, double *t0, double *t1)
@@ -189,6 +201,62 @@ static void node_worlds(const rt_scene *s, const unsigned char *animated, double
     }
 }
 
+/* Every deformed mesh at time t: its morph weights (the stored ones, or the animation's weights
+ * channel on its node) and its skin's joint matrices world(joint) * inverseBindMatrix (double,
+ * then rounded to float rows for pose.h). */
+static rt_status pose_meshes(rt_scene *s, const rt_animation *an, uint32_t a, double t, const double *world)
+{
+    const char *src = s->source ? s->source : "scene";
+    uint32_t max_joints = 1, max_targets = 1;
+    for (uint32_t k = 0; k < s->num_skins; ++k)
+        if (s->skins[k].num_joints > max_joints)
+            max_joints = s->skins[k].num_joints;
+    for (uint32_t m = 0; m < s->num_meshes; ++m)
+        if (s->meshes[m].deform && s->meshes[m].deform->num_targets > max_targets)
+            max_targets = s->meshes[m].deform->num_targets;
+    float *rows = malloc((size_t)max_joints * 12 * sizeof *rows);
+    double *wd = malloc((size_t)max_targets * sizeof *wd);
+    float *wf = malloc((size_t)max_targets * sizeof *wf);
+    rt_status st = rows && wd && wf ? RT_OK : rt_fail(RT_ERR_RUNTIME, "%s: out of memory posing meshes", src);
+    for (uint32_t m = 0; m < s->num_meshes && st == RT_OK; ++m) {
+        rt_mesh *mesh = &s->meshes[m];
+        const rt_deform *df = mesh->deform;
+        if (!df)
+            continue;
+        for (uint32_t k = 0; k < df->num_targets; ++k)
+            wd[k] = df->weights[k];
+        for (uint32_t c = 0; c < an->num_channels && st == RT_OK; ++c)
+            if (an->channels[c].path == 3 && an->channels[c].node == df->node)
+                st = sample_channel(s, a, &an->channels[c], t, df->num_targets, wd);
+        for (uint32_t k = 0; k < df->num_targets && st == RT_OK; ++k) {
+            wf[k] = (float)wd[k];
+            if (!isfinite(wf[k]))
+                st = rt_fail(RT_ERR_INPUT, "%s: node %d: morph weight %u is not finite", src, df->node, k);
+        }
+        const rt_skin *sk = df->skin >= 0 && (uint32_t)df->skin < s->num_skins ? &s->skins[df->skin] : NULL;
+        for (uint32_t j = 0; sk && j < sk->num_joints && st == RT_OK; ++j) {
+            double jm[16];
+            rt_mat4_mul(world + 16 * (size_t)sk->joints[j], sk->inverse_bind + 16 * (size_t)j, jm);
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 4; ++c) {
+                    float f = (float)jm[4 * c + r];
+                    if (!isfinite(f))
+                        st = rt_fail(RT_ERR_INPUT, "%s: skin %d joint %u: the joint matrix is not finite at time %.9g",
+                                     src, df->skin, j, t);
+                    rows[12 * j + 4 * r + c] = f;
+                }
+        }
+        if (st == RT_OK)
+            rt_pose_mesh(mesh, sk ? rows : NULL, wf);
+    }
+    if (st == RT_OK)
+        s->animated = 1;
+    free(rows);
+    free(wd);
+    free(wf);
+    return st;
+}
+
 rt_status rt_anim_pose(rt_scene *s, int32_t animation, double t)
 {
     const char *src = s->source ? s->source : "scene";
@@ -198,16 +266,11 @@ rt_status rt_anim_pose(rt_scene *s, int32_t animation, double t)
     static const rt_animation none = {0};
     const uint32_t a = animation < 0 ? 0 : (uint32_t)animation;
     const rt_animation *an = animation < 0 ? &none : &s->animations[a];
-    int weights = 0, skins = 0;
-    for (uint32_t i = 0; i < s->num_nodes; ++i)
-        skins |= s->nodes[i].skin >= 0;
-    for (uint32_t c = 0; c < an->num_channels; ++c)
-        weights |= an->channels[c].path == 3;
-    if (an->num_channels == 0 && !skins)
+    int deformed = 0;
+    for (uint32_t m = 0; m < s->num_meshes; ++m)
+        deformed |= s->meshes[m].deform != NULL;
+    if (an->num_channels == 0 && !deformed)
         return RT_OK; /* nothing moves: the stored pose, bit for bit */
-    if (weights || skins)
-        rt_warn("%s: %s%s%s not applied yet (rigid node transforms only)", src, weights ? "morph weights" : "",
-                weights && skins ? " and " : "", skins ? "skins" : "");
     size_t n = s->num_nodes ? s->num_nodes : 1;
     unsigned char *animated = calloc(n, 3);
     double *world = malloc(n * 16 * sizeof *world);
@@ -222,7 +285,7 @@ rt_status rt_anim_pose(rt_scene *s, int32_t animation, double t)
     rt_status st = RT_OK;
     for (uint32_t c = 0; c < an->num_channels && st == RT_OK; ++c) {
         if (an->channels[c].path == 3)
-            continue;
+            continue; /* sampled per deformed mesh below */
         double v[4];
         st = rt_anim_sample(s, a, c, t, v);
         if (st != RT_OK)
@@ -258,6 +321,8 @@ rt_status rt_anim_pose(rt_scene *s, int32_t animation, double t)
             st = rt_fail(RT_ERR_INPUT, "%s: animation %u at time %.9g gives node %d a singular transform", src, a, t,
                          inst->node);
     }
+    if (st == RT_OK && deformed)
+        st = pose_meshes(s, an, a, t, world);
     free(animated);
     free(world);
     free(chain);

@@ -44,6 +44,15 @@ void rt_scene_release(rt_scene *scene)
         free(m->texcoords);
         free(m->indices);
         free(m->tri_submesh);
+        if (m->deform) {
+            free(m->deform->base_positions);
+            free(m->deform->base_normals);
+            free(m->deform->target_deltas);
+            free(m->deform->weights);
+            free(m->deform->joints);
+            free(m->deform->joint_weights);
+            free(m->deform);
+        }
     }
     free(scene->meshes);
     free(scene->instances);
@@ -68,6 +77,11 @@ void rt_scene_release(rt_scene *scene)
         free(a->name);
     }
     free(scene->animations);
+    for (uint32_t i = 0; i < scene->num_skins; ++i) {
+        free(scene->skins[i].joints);
+        free(scene->skins[i].inverse_bind);
+    }
+    free(scene->skins);
     free(scene->source);
     free(scene);
 }

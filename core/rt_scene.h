@@ -12,8 +12,25 @@
  * and index accessors share one rt_mesh. */
 /* Loaders store no mesh without triangles (e.g. only POINTS/LINES primitives) and place no
  * instance of one. */
+/* The unposed data of a skinned or morphed mesh, kept for posing (rt_anim_pose); posing writes
+ * rt_mesh.positions / normals from it. Static meshes have none. The loader checked every index and
+ * count against the mesh (JOINTS values < the skin's joints, one delta per vertex per target). */
+typedef struct rt_deform {
+    int32_t skin;             /* rt_scene.skins index, -1: morph targets only */
+    int32_t node;             /* the node placing the mesh: its morph weights apply */
+    float *base_positions;    /* 3 * num_vertices, the file's POSITION */
+    float *base_normals;      /* 3 * num_vertices, or NULL */
+    uint32_t num_targets;
+    float *target_deltas;     /* num_targets * 3 * num_vertices, POSITION deltas (0 where absent) */
+    double *weights;          /* num_targets: node.weights, else mesh.weights, else 0 */
+    uint32_t num_sets;        /* JOINTS_n / WEIGHTS_n sets */
+    uint32_t *joints;         /* num_sets * 4 * num_vertices (set-major), < the skin's num_joints */
+    float *joint_weights;     /* num_sets * 4 * num_vertices, as stored (not renormalised) */
+} rt_deform;
+
 typedef struct rt_mesh {
     char *name;
+    rt_deform *deform;    /* NULL for a static mesh */
     uint32_t num_vertices;
     uint32_t num_tris;
     float *positions;     /* 3 * num_vertices, object space */
@@ -111,6 +128,13 @@ typedef struct rt_animation {
     rt_anim_channel *channels;
 } rt_animation;
 
+/* A glTF skin: joint nodes and their inverse bind matrices (column-major, identity if absent). */
+typedef struct rt_skin {
+    uint32_t num_joints;
+    int32_t *joints;          /* node indices, checked < num_nodes */
+    double *inverse_bind;     /* 16 * num_joints */
+} rt_skin;
+
 typedef struct rt_scene {
     char *source;         /* file path or builtin:NAME, for messages */
     rt_mesh *meshes;
@@ -132,6 +156,8 @@ typedef struct rt_scene {
     uint32_t num_nodes;
     rt_animation *animations;
     uint32_t num_animations;
+    rt_skin *skins;               /* only those a placed skinned mesh uses are filled */
+    uint32_t num_skins;
     int animated;                 /* rt_anim_pose moved nodes: the instances move from frame to
                                      frame, so the scene is never auto-flattened */
     uint32_t dropped_tris;        /* degenerate or non-finite triangles left out of the BVH */

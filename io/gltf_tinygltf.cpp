@@ -128,6 +128,12 @@ struct MeshData {
     std::vector<float> pos, nrm, uv;
     std::vector<uint32_t> idx, sub;
     bool has_nrm = false, has_uv = false;
+    // a deformed mesh's unposed data (rt_deform), collected only when deform is set
+    bool deform = false;
+    std::vector<float> base_pos, base_nrm;
+    std::vector<std::vector<float>> deltas;  // per target, 3 per vertex
+    std::vector<std::vector<uint32_t>> jnt;  // per JOINTS_n set, 4 per vertex
+    std::vector<std::vector<float>> jwt;     // per WEIGHTS_n set, 4 per vertex
 };
 
 class Loader {
@@ -172,11 +178,14 @@ class Loader {
     void convert_materials();
     int32_t texture(int index, int texcoord, const tinygltf::ExtensionMap &ext, int srgb, const char *what, int mat);
     uint32_t material_offset(int gm);
+    void keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos, const std::vector<float> &nrm,
+                     MeshData &d, size_t num_joints);
     void append_primitive(int gm, int p, MeshData &d, std::map<std::array<int, 3>, uint32_t> *vcache,
                           const std::vector<mat4> *joints);
     int64_t store_mesh(MeshData &d, const std::string &name);
     int64_t rigid_mesh(int gm);
-    int64_t skinned_mesh(int gm, int node);
+    int64_t deformed_mesh(int gm, int node, bool skinned);
+    void keep_skin(int skin);
     void add_instance(int64_t mesh, int gm, int node, const mat4 &w, const mat4 &local, bool skinned);
     void visit(int node);
     void take_camera(int node);
@@ -629,7 +638,7 @@ void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<in
     int pa = attr("POSITION"), na = attr("NORMAL"), ta = attr("TEXCOORD_0");
     if (pa < 0)
         fail("mesh %d primitive %d has no POSITION attribute", gm, p);
-    if (!pr.targets.empty() && !warned_morph_) {
+    if (!pr.targets.empty() && !warned_morph_ && !d.deform) {
         warn("morph targets ignored (the base shape is used)");
         warned_morph_ = true;
     }
@@ -660,6 +669,8 @@ void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<in
             if (uv.size() / 2 != nv)
                 fail("mesh %d primitive %d: TEXCOORD_0 count differs from POSITION count", gm, p);
         }
+        if (d.deform)
+            keep_deform(gm, p, nv, pos, nrm, d, joints ? joints->size() : 0);
         if (joints) {
             // vertex = sum_j w_j * J_j * v over every JOINTS_n/WEIGHTS_n set
             std::vector<double> blend(nv * 12, 0.0); // column-major 3x4 per vertex
@@ -828,36 +839,179 @@ int64_t Loader::rigid_mesh(int gm)
     return id;
 }
 
-// The skin's rest pose: J_j = world(joint_j) * inverseBindMatrix_j, the node's own transform ignored.
-int64_t Loader::skinned_mesh(int gm, int node)
+// A deformed mesh's unposed data for primitive p (nv vertices, its POSITION and NORMAL as read):
+// every JOINTS_n/WEIGHTS_n set (JOINTS values checked against the skin's joints where the weight
+// is not zero, zero weights keep joint 0), and every morph target's POSITION deltas.
+void Loader::keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos, const std::vector<float> &nrm,
+                         MeshData &d, size_t num_joints)
 {
-    const tinygltf::Skin &sk = m_.skins[m_.nodes[node].skin];
+    const tinygltf::Primitive &pr = m_.meshes[gm].primitives[p];
+    const size_t before = d.base_pos.size() / 3;
+    char what[96];
+    d.base_pos.insert(d.base_pos.end(), pos.begin(), pos.end());
+    if (nrm.empty())
+        d.base_nrm.resize(d.base_pos.size(), 0.0f);
+    else
+        d.base_nrm.insert(d.base_nrm.end(), nrm.begin(), nrm.end());
+    if (p == 0)
+        d.deltas.assign(pr.targets.size(), std::vector<float>());
+    else if (pr.targets.size() != d.deltas.size())
+        fail("mesh %d primitive %d: %zu morph targets, primitive 0 has %zu", gm, p, pr.targets.size(), d.deltas.size());
+    for (size_t t = 0; t < pr.targets.size(); ++t) {
+        std::vector<float> &dt = d.deltas[t];
+        auto it = pr.targets[t].find("POSITION");
+        if (it == pr.targets[t].end()) {
+            dt.resize(3 * (before + nv), 0.0f);
+            continue;
+        }
+        std::snprintf(what, sizeof what, "mesh %d primitive %d target %zu POSITION", gm, p, t);
+        std::vector<float> v;
+        read_floats(it->second, what, TINYGLTF_TYPE_VEC3, v);
+        if (v.size() != 3 * nv)
+            fail("%s: %zu deltas for %zu vertices", what, v.size() / 3, nv);
+        for (float x : v)
+            if (!std::isfinite(x))
+                fail("%s: a delta is not finite", what);
+        dt.insert(dt.end(), v.begin(), v.end());
+    }
+    if (!num_joints)
+        return;
+    auto attr = [&](const std::string &name) {
+        auto it = pr.attributes.find(name);
+        return it == pr.attributes.end() ? -1 : it->second;
+    };
+    size_t set = 0;
+    for (;; ++set) {
+        std::string js = "JOINTS_" + std::to_string(set), ws = "WEIGHTS_" + std::to_string(set);
+        int ja = attr(js), wa = attr(ws);
+        if (ja < 0 || wa < 0)
+            break;
+        std::vector<double> jv, wv;
+        std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, js.c_str());
+        const tinygltf::Accessor &jacc = accessor(ja, what);
+        if (jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+            fail("%s: accessor %d must be unsigned byte or short", what, ja);
+        read_accessor(ja, what, TINYGLTF_TYPE_VEC4, jv);
+        std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, ws.c_str());
+        read_accessor(wa, what, TINYGLTF_TYPE_VEC4, wv);
+        if (jv.size() != nv * 4 || wv.size() != nv * 4)
+            fail("mesh %d primitive %d: %s/%s count differs from POSITION count", gm, p, js.c_str(), ws.c_str());
+        if (set == d.jnt.size()) { // a set earlier primitives lacked: zero weights for their vertices
+            d.jnt.emplace_back(4 * before, 0u);
+            d.jwt.emplace_back(4 * before, 0.0f);
+        }
+        for (size_t k = 0; k < 4 * nv; ++k) {
+            if (!std::isfinite(wv[k]))
+                fail("mesh %d primitive %d %s: weight %zu is not finite", gm, p, ws.c_str(), k);
+            bool used = wv[k] != 0.0;
+            if (used && !(jv[k] < (double)num_joints))
+                fail("mesh %d primitive %d: joint %.0f out of range (%zu joints)", gm, p, jv[k], num_joints);
+            d.jnt[set].push_back(used ? (uint32_t)jv[k] : 0u);
+            d.jwt[set].push_back((float)wv[k]);
+        }
+    }
+    for (; set < d.jnt.size(); ++set) { // sets this primitive lacks
+        d.jnt[set].resize(4 * (before + nv), 0u);
+        d.jwt[set].resize(4 * (before + nv), 0.0f);
+    }
+}
+
+// The skin's joints and inverse bind matrices, kept once per skin a placed mesh uses.
+void Loader::keep_skin(int skin)
+{
+    rt_skin &o = s_->skins[skin];
+    if (o.joints)
+        return;
+    const tinygltf::Skin &sk = m_.skins[skin];
+    if (sk.joints.empty())
+        fail("skin %d has no joints", skin);
     std::vector<double> ibm;
     if (sk.inverseBindMatrices >= 0) {
         read_accessor(sk.inverseBindMatrices, "skin inverseBindMatrices", TINYGLTF_TYPE_MAT4, ibm);
         if (ibm.size() < sk.joints.size() * 16)
-            fail("skin %d: fewer inverseBindMatrices than joints", m_.nodes[node].skin);
+            fail("skin %d: fewer inverseBindMatrices than joints", skin);
+        for (size_t k = 0; k < sk.joints.size() * 16; ++k)
+            if (!std::isfinite(ibm[k]))
+                fail("skin %d: inverseBindMatrices value %zu is not finite", skin, k);
     }
-    std::vector<mat4> joints(sk.joints.size());
+    std::vector<int32_t> jn(sk.joints.size());
+    std::vector<double> ib(16 * sk.joints.size());
     for (size_t j = 0; j < sk.joints.size(); ++j) {
-        int jn = sk.joints[j];
-        if (jn < 0 || (size_t)jn >= m_.nodes.size())
-            fail("skin %d: joint node %d out of range", m_.nodes[node].skin, jn);
+        if (sk.joints[j] < 0 || (size_t)sk.joints[j] >= m_.nodes.size())
+            fail("skin %d: joint node %d out of range", skin, sk.joints[j]);
+        jn[j] = sk.joints[j];
         mat4 b = mat_identity();
-        if (!ibm.empty())
-            for (int k = 0; k < 16; ++k)
-                b[k] = ibm[j * 16 + k];
-        joints[j] = mat_mul(world(jn), b);
+        for (int k = 0; k < 16 && !ibm.empty(); ++k)
+            b[k] = ibm[j * 16 + k];
+        std::copy(b.begin(), b.end(), ib.begin() + 16 * j);
+    }
+    o.inverse_bind = copy_c(ib);
+    o.joints = copy_c(jn);
+    o.num_joints = (uint32_t)jn.size();
+}
+
+// A mesh of its own for one skinned or morphed node, with its unposed data (rt_deform). Without
+// posing it reads as before: a skin at its rest pose, J_j = world(joint_j) * inverseBindMatrix_j
+// (the node's own transform ignored), morph targets not applied.
+int64_t Loader::deformed_mesh(int gm, int node, bool skinned)
+{
+    const int skin = skinned ? m_.nodes[node].skin : -1;
+    std::vector<mat4> joints;
+    if (skinned) {
+        keep_skin(skin);
+        const rt_skin &sk = s_->skins[skin];
+        joints.resize(sk.num_joints);
+        for (size_t j = 0; j < sk.num_joints; ++j) {
+            mat4 b;
+            std::copy(sk.inverse_bind + 16 * j, sk.inverse_bind + 16 * (j + 1), b.begin());
+            joints[j] = mat_mul(world(sk.joints[j]), b);
+        }
     }
     const tinygltf::Mesh &mesh = m_.meshes[gm];
     MeshData d;
+    d.deform = true;
     for (size_t p = 0; p < mesh.primitives.size(); ++p)
-        append_primitive(gm, (int)p, d, nullptr, &joints);
-    std::string name = (mesh.name.empty() ? "mesh " + std::to_string(gm) : mesh.name) + " (skin " +
-                       std::to_string(m_.nodes[node].skin) + ", node " + std::to_string(node) + ")";
+        append_primitive(gm, (int)p, d, nullptr, skinned ? &joints : nullptr);
+    std::string name = (mesh.name.empty() ? "mesh " + std::to_string(gm) : mesh.name) +
+                       (skinned ? " (skin " + std::to_string(skin) + ", node " : " (morphed, node ") +
+                       std::to_string(node) + ")";
+    const std::vector<double> &w = m_.nodes[node].weights.empty() ? mesh.weights : m_.nodes[node].weights;
+    if (!w.empty() && w.size() != d.deltas.size())
+        fail("node %d: %zu morph weights for %zu targets", node, w.size(), d.deltas.size());
+    for (double x : w)
+        if (!std::isfinite(x))
+            fail("node %d: a morph weight is not finite", node);
     int64_t id = store_mesh(d, name);
-    if (id >= 0)
-        s_->meshes[id].num_submeshes = (uint32_t)mesh.primitives.size();
+    if (id < 0)
+        return id;
+    rt_mesh &o = s_->meshes[id];
+    o.num_submeshes = (uint32_t)mesh.primitives.size();
+    rt_deform *df = static_cast<rt_deform *>(std::calloc(1, sizeof(rt_deform)));
+    if (!df)
+        throw std::bad_alloc();
+    o.deform = df;
+    df->skin = skin;
+    df->node = node;
+    df->base_positions = copy_c(d.base_pos);
+    df->base_normals = d.has_nrm ? copy_c(d.base_nrm) : nullptr;
+    df->num_targets = (uint32_t)d.deltas.size();
+    std::vector<float> deltas;
+    for (const std::vector<float> &dt : d.deltas)
+        deltas.insert(deltas.end(), dt.begin(), dt.end());
+    std::vector<double> wt(d.deltas.size(), 0.0);
+    std::copy(w.begin(), w.end(), wt.begin());
+    df->target_deltas = deltas.empty() ? nullptr : copy_c(deltas);
+    df->weights = wt.empty() ? nullptr : copy_c(wt);
+    df->num_sets = (uint32_t)d.jnt.size();
+    std::vector<uint32_t> jn;
+    std::vector<float> jw;
+    for (size_t k = 0; k < d.jnt.size(); ++k) {
+        jn.insert(jn.end(), d.jnt[k].begin(), d.jnt[k].end());
+        jw.insert(jw.end(), d.jwt[k].begin(), d.jwt[k].end());
+    }
+    df->joints = jn.empty() ? nullptr : copy_c(jn);
+    df->joint_weights = jw.empty() ? nullptr : copy_c(jw);
     return id;
 }
 
@@ -951,7 +1105,9 @@ void Loader::visit(int root)
             take_camera(n);
         if (nd.mesh >= 0) {
             auto gi = nd.extensions.find("EXT_mesh_gpu_instancing");
-            bool skinned = false;
+            bool skinned = false, morphed = false;
+            for (const tinygltf::Primitive &pr : m_.meshes[nd.mesh].primitives)
+                morphed |= !pr.targets.empty();
             if (nd.skin >= 0) {
                 for (const tinygltf::Primitive &pr : m_.meshes[nd.mesh].primitives)
                     skinned |= pr.attributes.count("JOINTS_0") && pr.attributes.count("WEIGHTS_0");
@@ -992,7 +1148,9 @@ void Loader::visit(int root)
                     add_instance(mesh, nd.mesh, n, mat_mul(w, local), local, false);
                 }
             } else if (skinned) {
-                add_instance(skinned_mesh(nd.mesh, n), nd.mesh, n, mat_identity(), mat_identity(), true);
+                add_instance(deformed_mesh(nd.mesh, n, true), nd.mesh, n, mat_identity(), mat_identity(), true);
+            } else if (morphed) {
+                add_instance(deformed_mesh(nd.mesh, n, false), nd.mesh, n, world(n), mat_identity(), false);
             } else {
                 add_instance(rigid_mesh(nd.mesh), nd.mesh, n, world(n), mat_identity(), false);
             }
@@ -1102,6 +1260,12 @@ void Loader::run()
             s_->cameras[i].node = -1;
             s_->cameras[i].problem = "not placed by any node of the scene";
         }
+    }
+    if (!m_.skins.empty()) {
+        s_->skins = static_cast<rt_skin *>(std::calloc(m_.skins.size(), sizeof(rt_skin)));
+        if (!s_->skins)
+            throw std::bad_alloc();
+        s_->num_skins = (uint32_t)m_.skins.size();
     }
     for (int r : roots)
         visit(r);
