@@ -464,8 +464,8 @@ typedef struct render_backend {
 /* One frame's images on the chosen backend; *upload gets the bytes sent to the GPU for it
  * (moved: instances moved since the last frame; the first frame uploads the whole scene). */
 static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render_backend *b, const rt_accel *accel,
-                              const rt_render_data *rdata, const RtFrame *frame, int moved, rt_cpu_images *img,
-                              uint64_t *upload)
+                              const rt_render_data *rdata, const RtFrame *frame, int moved, int deformed,
+                              rt_cpu_images *img, uint64_t *upload)
 {
     *upload = 0;
     rt_status st = RT_OK;
@@ -489,7 +489,8 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
             }
         }
         const int first = !b->scene_set;
-        const rt_gl_scene_change ch = {first, moved, moved && (frame->flags & RT_FRAME_NEE)};
+        const rt_gl_scene_change ch = {first || deformed > 1, moved || deformed, (moved || deformed) && (frame->flags & RT_FRAME_NEE),
+                                       deformed};
         if (st == RT_OK)
             st = rt_gl_renderer_update_scene(b->glr, accel, rdata, &ch);
         b->scene_set = st == RT_OK;
@@ -513,7 +514,7 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         kd.render = &view;
         st = rt_cpu_render(b->cpu, &kd, frame, img);
     }
-    (void)o, (void)moved;
+    (void)o, (void)moved, (void)deformed;
     return st;
 }
 
@@ -572,6 +573,8 @@ int rt_cmd_render(int argc, char **argv)
         const char *method = "build";
         double refit_sah = NAN; /* the refit tree's SAH, also where the rule then rebuilt */
         int moved = 1;          /* an instance moved since the last frame (the first: all new) */
+        int deformed = 0;       /* 1: deformed meshes' trees refit, 2: the accel built again for them */
+        double mesh_us = 0.0;
         if (k == 0) {
             /* exactly what `render --time t` loads and builds, so frame 0 is that render */
             rt_cli_opts lo = o;
@@ -591,9 +594,15 @@ int rt_cmd_render(int argc, char **argv)
                 st = rt_accel_update_scene(accel, scene, &o.accel, &up);
             ms[0] = (t1 - t0) * 1e-3;
             ms[1] = (rt_cli_now_us() - t1) * 1e-3;
-            method = !up.moved ? "none" : up.rebuilt ? "rebuild" : "refit";
+            method = !up.moved && !up.deformed ? "none" : up.rebuilt || up.meshes_rebuilt ? "rebuild" : "refit";
             refit_sah = up.refit_sah;
             moved = up.moved > 0;
+            deformed = up.meshes_rebuilt ? 2 : up.deformed ? 1 : 0;
+            mesh_us = up.mesh_us;
+            if (st == RT_OK && deformed) {
+                uint64_t vbytes;
+                rt_render_data_update_deformed(rdata, scene, &vbytes);
+            }
         }
         double t2 = rt_cli_now_us();
         r.frame.frame = index; /* keys the random numbers, as --frame K alone does */
@@ -606,7 +615,7 @@ int rt_cmd_render(int argc, char **argv)
         uint64_t upload = 0;
         rt_cpu_images_free(&img);
         if (st == RT_OK)
-            st = render_frame(&o, &r, &be, accel, rdata, &frame, moved, &img, &upload);
+            st = render_frame(&o, &r, &be, accel, rdata, &frame, moved, deformed, &img, &upload);
         if (st != RT_OK)
             break;
         total_ms += img.total_ms;
@@ -642,8 +651,8 @@ int rt_cmd_render(int argc, char **argv)
                            accel->header.scene_node_count);
             if (isfinite(refit_sah))
                 rt_json_printf(&seq, ", \"refit_sah\": %.17g", refit_sah);
-            rt_json_printf(&seq, "}, \"pose_us\": %.1f, \"mesh_update_us\": 0, \"upload_bytes\": %llu, \"timings\": %s}",
-                           ms[0] * 1e3 * (k > 0), (unsigned long long)upload, tim.buf);
+            rt_json_printf(&seq, "}, \"pose_us\": %.1f, \"mesh_update_us\": %.1f, \"upload_bytes\": %llu, \"timings\": %s}",
+                           ms[0] * 1e3 * (k > 0), mesh_us, (unsigned long long)upload, tim.buf);
         }
         if (st == RT_OK && !o.quiet && r.frames_set)
             fprintf(stderr, "render: frame %u (time %.9g): %ux%u, %u spp, %u bounces, scale %u%s: %.1f ms -> %s%s\n",

@@ -71,8 +71,8 @@ enum {
 #define RT_CLI_ANIM_OPTIONS                                                                     \
     {"time", required_argument, 0, RT_OPT_TIME}, {"animation", required_argument, 0, RT_OPT_ANIMATION}
 #define RT_CLI_ANIM_HELP                                                                        \
-    "  --time T          pose the glTF nodes at T seconds of the file's own timeline (rigid\n"  \
-    "                    translation/rotation/scale/weights channels, skins and morph targets)\n" \
+    "  --time T          pose the glTF nodes at T seconds of the file's own timeline\n"        \
+    "                    (translation/rotation/scale/weights channels, skins, morph targets)\n" \
     "  --animation K     which of the file's animations --time (render: --frames) plays\n"     \
     "                    (default 0; -1: none)\n"
 #define RT_CLI_GL_OPTION                                                                        \

@@ -354,6 +354,7 @@ static rt_status rt_accel_pool(rt_accel *a, const rt_scene *scene, const rt_buil
                 tri->submesh = m->tri_submesh ? m->tri_submesh[prim] : 0u;
             }
             rt_bvh_eval(nodes, nn, &am->stats);
+            am->built_sah = am->stats.sah;
         }
         free(nodes);
         free(order);
@@ -603,9 +604,9 @@ static rt_status rt_accel_new_scene_tree(rt_accel *a, const rt_scene *scene, con
                : rt_rope_order_all(a);
 }
 
-/* Flat mode: the world-space triangles are the scene, so moving an instance means building
- * everything again. */
-static rt_status rt_accel_rebuild_flat(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc)
+/* Everything built again in place (flat mode: the world-space triangles are the scene, so moving
+ * an instance means this; two-level: a deformed mesh's refit broke the SAH rule). */
+static rt_status rt_accel_build_again(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc)
 {
     rt_accel *fresh;
     rt_status st = rt_accel_build(scene, desc, &fresh);
@@ -623,7 +624,7 @@ rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_ac
     rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
     desc.build = rt_build_desc_defaults(desc.build);
     if (a->flat)
-        return rt_accel_rebuild_flat(a, scene, &desc);
+        return rt_accel_build_again(a, scene, &desc);
     uint32_t moved;
     rt_status st = rt_accel_move_instances(a, scene, &moved);
     return st == RT_OK ? rt_accel_new_scene_tree(a, scene, &desc.build) : st;
@@ -659,14 +660,109 @@ static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
     return rt_rope_order_tree(a, a->header.scene_node_offset, n);
 }
 
+/* A deformed mesh's tree refit to its posed vertices: the RtTri of its leaves rewritten from the
+ * mesh (prim ids say which triangle), leaf boxes the float min / max of their vertices (what the
+ * build gives a leaf), inner boxes the union of their children, children before parents as in
+ * rt_accel_refit_scene_tree. */
+static rt_status rt_accel_refit_mesh(rt_accel *a, const rt_scene *scene, uint32_t mi)
+{
+    rt_accel_mesh *am = &a->meshes[mi];
+    for (uint32_t k = 0; k < am->tri_count; ++k) {
+        RtTri *tri = &a->tris[am->tri_offset + k];
+        float v[9];
+        rt_status st = rt_mesh_tri(scene, mi, tri->prim, v);
+        if (st != RT_OK)
+            return st;
+        memcpy(tri->v0, v, sizeof tri->v0);
+        memcpy(tri->v1, v + 3, sizeof tri->v1);
+        memcpy(tri->v2, v + 6, sizeof tri->v2);
+    }
+    RtNode *nodes = a->nodes + am->node_offset;
+    for (uint32_t i = am->node_count; i-- > 0;) {
+        RtNode *nd = &nodes[i];
+        if (nd->leaf) {
+            const uint32_t first = nd->leaf >> RT_LEAF_COUNT_BITS, count = nd->leaf & ((1u << RT_LEAF_COUNT_BITS) - 1u);
+            if ((uint64_t)first + count > am->tri_count)
+                return rt_fail(RT_ERR_INPUT, "%s: mesh %u tree leaf %u names triangles beyond the mesh's", rt_src(scene),
+                               mi, i);
+            for (int c = 0; c < 3; ++c) {
+                nd->bmin[c] = INFINITY;
+                nd->bmax[c] = -INFINITY;
+            }
+            for (uint32_t k = 0; k < count; ++k) {
+                const RtTri *tri = &a->tris[am->tri_offset + first + k];
+                for (int c = 0; c < 3; ++c) {
+                    nd->bmin[c] = fminf(nd->bmin[c], fminf(tri->v0[c], fminf(tri->v1[c], tri->v2[c])));
+                    nd->bmax[c] = fmaxf(nd->bmax[c], fmaxf(tri->v0[c], fmaxf(tri->v1[c], tri->v2[c])));
+                }
+            }
+            continue;
+        }
+        const RtNode *l = &nodes[i + 1], *r = &nodes[l->skip];
+        for (int k = 0; k < 3; ++k) {
+            nd->bmin[k] = fminf(l->bmin[k], r->bmin[k]);
+            nd->bmax[k] = fmaxf(l->bmax[k], r->bmax[k]);
+        }
+    }
+    rt_bvh_eval(nodes, am->node_count, &am->stats);
+    return rt_rope_order_tree(a, am->node_offset, am->node_count);
+}
+
+/* Every deformed mesh's tree refit; *rebuild set when one broke the SAH rule. */
+static rt_status rt_accel_refit_meshes(rt_accel *a, const rt_scene *scene, rt_scene_update *u, int *rebuild)
+{
+    *rebuild = 0;
+    u->mesh_refit_sah = NAN;
+    if (scene->num_meshes != a->num_meshes)
+        return rt_fail(RT_ERR_INPUT, "%s: %u meshes, the accel was built for %u", rt_src(scene), scene->num_meshes,
+                       a->num_meshes);
+    double sum = 0.0;
+    for (uint32_t mi = 0; mi < scene->num_meshes; ++mi) {
+        if (!scene->meshes[mi].deform || a->meshes[mi].node_count == 0)
+            continue;
+        rt_status st = rt_accel_refit_mesh(a, scene, mi);
+        if (st != RT_OK)
+            return st;
+        ++u->deformed;
+        sum += a->meshes[mi].stats.sah;
+        *rebuild |= !(a->meshes[mi].stats.sah <= RT_REFIT_MAX_SAH_GROWTH * a->meshes[mi].built_sah);
+    }
+    if (u->deformed)
+        u->mesh_refit_sah = sum;
+    return RT_OK;
+}
+
 rt_status rt_accel_update_scene(rt_accel *a, const rt_scene *scene, const rt_accel_desc *desc_in,
                                 rt_scene_update *out)
 {
     double t0 = rt_now_us();
     rt_accel_desc desc = desc_in ? *desc_in : (rt_accel_desc){0};
     desc.build = rt_build_desc_defaults(desc.build);
-    rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN, .moved = scene->num_instances};
+    rt_scene_update u = {.rebuilt = 1, .refit_sah = NAN, .moved = scene->num_instances, .mesh_refit_sah = NAN};
     rt_status st;
+    int deforms = 0;
+    for (uint32_t mi = 0; mi < scene->num_meshes; ++mi)
+        deforms |= scene->meshes[mi].deform != NULL;
+    if (!a->flat && deforms) {
+        int rebuild = 0;
+        st = rt_accel_refit_meshes(a, scene, &u, &rebuild);
+        if (st == RT_OK && rebuild) {
+            /* a fresh accel: its pool and scene tree are the posed scene's own */
+            st = rt_accel_build_again(a, scene, &desc);
+            u.meshes_rebuilt = 1;
+            u.sah = a->scene_stats.sah;
+            u.mesh_us = u.us = rt_now_us() - t0;
+            if (out)
+                *out = u;
+            return st;
+        }
+        u.mesh_us = rt_now_us() - t0;
+        if (st != RT_OK) {
+            if (out)
+                *out = u;
+            return st;
+        }
+    }
     if (a->flat) {
         /* the instance records stay as built (no tree offsets in flat mode): compare them */
         if (scene->num_instances == a->header.num_instances) {
@@ -677,12 +773,13 @@ rt_status rt_accel_update_scene(rt_accel *a, const rt_scene *scene, const rt_acc
                 u.moved += memcmp(&now, &a->instances[i], sizeof now) != 0;
             }
         }
-        u.rebuilt = u.moved > 0;
-        st = u.rebuilt ? rt_accel_rebuild_flat(a, scene, &desc) : RT_OK;
+        /* the world-space triangles of a deformed mesh changed even where no instance moved */
+        u.rebuilt = u.moved > 0 || deforms;
+        st = u.rebuilt ? rt_accel_build_again(a, scene, &desc) : RT_OK;
     } else {
         st = rt_accel_move_instances(a, scene, &u.moved);
         const double built = a->scene_built_sah;
-        if (st == RT_OK && u.moved) {
+        if (st == RT_OK && (u.moved || u.deformed)) {
             st = rt_accel_refit_scene_tree(a, scene);
             if (st == RT_OK) {
                 u.refit_sah = a->scene_stats.sah;

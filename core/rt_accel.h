@@ -33,7 +33,8 @@ typedef struct rt_accel_mesh {
     uint32_t node_offset, node_count;
     uint32_t tri_offset, tri_count; /* triangles that made it into the tree */
     double build_us;                /* builder + rope linking */
-    rt_bvh_stats stats;
+    rt_bvh_stats stats;             /* now (a deformed mesh's tree: after its last refit) */
+    double built_sah;               /* the tree's SAH when it was built (the refit rule's yardstick) */
 } rt_accel_mesh;
 
 typedef struct rt_accel {
@@ -63,7 +64,11 @@ rt_status rt_accel_build(const rt_scene *scene, const rt_accel_desc *desc, rt_ac
 /* Rebuild only the scene tree (per frame: instances moved). */
 rt_status rt_accel_rebuild_scene(rt_accel *accel, const rt_scene *scene, const rt_accel_desc *desc);
 
-/* The per-frame scene tree update: refit (boxes recomputed bottom-up in the roped array; layout,
+/* The per-frame update. Deformed meshes first (posed by rt_anim_pose): their RtTri vertices are
+ * read again from rt_mesh.positions (same triangles, same leaf order) and their trees refit
+ * bottom-up; if a refit tree's SAH exceeds RT_REFIT_MAX_SAH_GROWTH times its SAH at build, the
+ * whole accel is built again (the pool's layout cannot hold a tree of another size in place).
+ * Then the scene tree: refit (boxes recomputed bottom-up in the roped array; layout,
  * skip indices and leaf order unchanged), then rebuild if the refit tree's SAH exceeds
  * RT_REFIT_MAX_SAH_GROWTH times the SAH the tree had when it was last built. The rule reads only
  * the data (no clock, no thread count), so a sequence updates the same way on every machine. Both
@@ -72,6 +77,10 @@ rt_status rt_accel_rebuild_scene(rt_accel *accel, const rt_scene *scene, const r
 #define RT_REFIT_MAX_SAH_GROWTH 1.5
 typedef struct rt_scene_update {
     int rebuilt;      /* 0: refit, or nothing moved */
+    uint32_t deformed;     /* deformed meshes (rt_mesh.deform) whose trees were updated */
+    int meshes_rebuilt;    /* 1: a deformed mesh's refit SAH broke the rule: the accel was built again */
+    double mesh_refit_sah; /* the deformed meshes' refit trees' SAH, summed (NaN: none) */
+    double mesh_us;        /* wall time of the deformed meshes' update (part of us) */
     uint32_t moved;   /* instances whose kernel record changed (0: the tree is left as it is) */
     double refit_sah; /* the refit tree's SAH (NaN in flat mode, where nothing is refit) */
     double sah;       /* the scene tree's SAH after the update */

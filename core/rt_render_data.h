@@ -52,6 +52,9 @@ typedef struct rt_render_data {
  * count must match the scene's, since hits index both by instance id. */
 rt_status rt_render_data_build(const rt_scene *scene, const rt_accel *accel, rt_render_data **out);
 void rt_render_data_release(rt_render_data *rd);
+/* The positions and normals of every deformed mesh (rt_mesh.deform) copied again from the posed
+ * scene (the one rd was built from); *bytes gets how many (0 if none is deformed). */
+void rt_render_data_update_deformed(rt_render_data *rd, const rt_scene *scene, uint64_t *bytes);
 /* For next-event estimation (core/kernels/light.h): the alias table over every instanced
  * triangle with a non-zero emissive factor and a finite world area > 0, weighted by area x
  * rt_emitter_weight. Leaves num_emitters 0 for a scene without emitters (nothing to upload). */
