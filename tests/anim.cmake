@@ -12,6 +12,13 @@ if(TARGET ropetrace AND TARGET test_anim)
   add_test(NAME anim_triangles_box_moves COMMAND ${RT_ANIM_TRI} differ ${RT_EXE} ${RT_BOX} ${CMAKE_BINARY_DIR}/anim_box 1.25)
   add_test(NAME anim_triangles_truck_moves COMMAND ${RT_ANIM_TRI} differ ${RT_EXE} ${RT_TRUCK} ${CMAKE_BINARY_DIR}/anim_truck 0.3)
   add_test(NAME anim_triangles_static_same COMMAND ${RT_ANIM_TRI} same ${RT_EXE} ${RT_STATIC} ${CMAKE_BINARY_DIR}/anim_static 1.25)
+  # skins and morph targets: posed with --time, as stored without
+  add_test(NAME anim_triangles_cesiumman_skinned COMMAND ${RT_ANIM_TRI} differ ${RT_EXE} ${RT_SHARED_DIR}/scenes/cesium_man/CesiumMan.glb ${CMAKE_BINARY_DIR}/anim_cman 1.0)
+  add_test(NAME anim_triangles_fox_skinned COMMAND ${RT_ANIM_TRI} differ ${RT_EXE} ${RT_SHARED_DIR}/scenes/fox/Fox.glb ${CMAKE_BINARY_DIR}/anim_fox "0.4 --animation 2")
+  set(RT_MORPH_CUBE /usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf)
+  if(EXISTS ${RT_MORPH_CUBE})
+    add_test(NAME anim_triangles_morphcube_morphed COMMAND ${RT_ANIM_TRI} differ ${RT_EXE} ${RT_MORPH_CUBE} ${CMAKE_BINARY_DIR}/anim_morph 0.6)
+  endif()
   add_test(NAME anim_triangles_none_same COMMAND ${RT_ANIM_TRI} same ${RT_EXE} ${RT_BOX} ${CMAKE_BINARY_DIR}/anim_none "1.25 --animation -1")
 
   add_test(NAME anim_list COMMAND ${RT_EXPECT} 0 ${RT_EXE} bvh ${RT_BOX} --list-animations)

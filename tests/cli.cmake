@@ -59,7 +59,7 @@ if(TARGET ropetrace)
                                                 --camera 1 -o ${CMAKE_BINARY_DIR}/cli_camera.png)
 
   find_program(RT_PYTHON3 NAMES python3 PATHS /usr/bin REQUIRED)
-  set(RT_CLI_CHECKS rays badrays bvhjson builders animrays)
+  set(RT_CLI_CHECKS rays badrays bvhjson builders animrays skinrays)
   if(RT_WITH_OIIO)
     list(APPEND RT_CLI_CHECKS depth diff) # image output; diff reads PNG
   endif()

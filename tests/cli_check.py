@@ -152,6 +152,74 @@ def check_animrays():
         rays_vs_triangles(box, ["--time", t, "--quiet"], "box_%s" % t, 0.3)
 
 
+def rays_cpu_vs_embree(scene, extra, tag):
+    """`rays SCENE EXTRA` on the roped traversal and on Embree, over rays aimed at the triangles of
+    `triangles SCENE EXTRA`: the same hit (prim, inst) wherever t is not a near tie, t to a relative
+    tolerance, misses alike. For scenes too large for the Python brute force."""
+    tri_path = os.path.join(work, tag + "_tris.bin")
+    run(["triangles", scene, "-o", tri_path] + extra)
+    tris = read_tris(tri_path)
+    if not tris:
+        fail("%s has no triangles" % scene)
+        return
+    rng = random.Random(777)
+    lo = [min(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
+    hi = [max(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
+    rays = []
+    for i in range(400):
+        o = [lo[k] + (hi[k] - lo[k]) * (-0.5 + 2.0 * rng.random()) for k in range(3)]
+        t = tris[rng.randrange(len(tris))]
+        c = [(t[k] + t[k + 3] + t[k + 6]) / 3 for k in range(3)]
+        rays.append(o + [c[k] - o[k] for k in range(3)] + [0.0, math.inf])
+    rays_path = os.path.join(work, tag + "_rays.bin")
+    with open(rays_path, "wb") as f:
+        for r in rays:
+            f.write(struct.pack("<8f", *r))
+    if "not in this build" in run(["rays", "--help"]).stdout:
+        print("rays %s: no Embree in this build, skipped" % scene)
+        return
+    hits = {}
+    for backend in ("cpu", "embree"):
+        out = os.path.join(work, "%s_hits_%s.bin" % (tag, backend))
+        run(["rays", scene, "--rays", rays_path, "--hits", out, "--backend", backend] + extra)
+        hits[backend] = open(out, "rb").read()
+    nhit = 0
+    for i in range(len(rays)):
+        a = struct.unpack_from("<3f2I", hits["cpu"], 20 * i)
+        b = struct.unpack_from("<3f2I", hits["embree"], 20 * i)
+        if math.isinf(a[0]) != math.isinf(b[0]):
+            fail("%s ray %d: roped t %r, embree t %r" % (tag, i, a[0], b[0]))
+            continue
+        if math.isinf(a[0]):
+            continue
+        nhit += 1
+        if abs(a[0] - b[0]) > 1e-5 * max(a[0], b[0]):
+            fail("%s ray %d: roped t %r, embree t %r" % (tag, i, a[0], b[0]))
+        elif a[3:] != b[3:] and abs(a[0] - b[0]) > 1e-7 * a[0]:
+            fail("%s ray %d: roped (prim, inst) %r, embree %r at t %r" % (tag, i, a[3:], b[3:], a[0]))
+    if nhit < 0.5 * len(rays):
+        fail("%s: only %d of %d rays hit" % (tag, nhit, len(rays)))
+    print("rays %s %s: %d rays, %d hits, roped = embree" % (scene, " ".join(extra), len(rays), nhit))
+
+
+def check_skinrays():
+    """Skinned and morphed scenes posed at several times (issue 12 item 4): rays --time traces the
+    triangles that triangles --time writes (Fox and AnimatedMorphCube by brute force, CesiumMan and
+    RecursiveSkeletons roped against Embree)."""
+    fox = os.path.join(shared, "scenes", "fox", "Fox.glb")
+    for anim, t in (("0", "1.7"), ("1", "0.3"), ("2", "0.55")):
+        rays_vs_triangles(fox, ["--time", t, "--animation", anim, "--quiet"], "fox_%s_%s" % (anim, t), 0.3)
+    cube = "/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf"
+    if os.path.exists(cube):
+        for t in ("0.6", "1.4"):
+            rays_vs_triangles(cube, ["--time", t, "--quiet"], "morphcube_%s" % t, 0.2)
+    man = os.path.join(shared, "scenes", "cesium_man", "CesiumMan.glb")
+    skel = os.path.join(shared, "scenes", "recursive_skeletons", "RecursiveSkeletons.glb")
+    for scene, times in ((man, ("0.4", "1.3", "2.0")), (skel, ("0.25", "1.5"))):
+        for t in times:
+            rays_cpu_vs_embree(scene, ["--time", t, "--quiet"], "%s_%s" % (os.path.basename(scene), t))
+
+
 def check_badrays():
     good = struct.pack("<8f", 0, 0, 0, 1, 0, 0, 0, math.inf)
     cases = {
@@ -573,5 +641,5 @@ def check_lazyimage():
 {"rays": check_rays, "badrays": check_badrays, "bvhjson": check_bvhjson, "depth": check_depth,
  "lazyimage": check_lazyimage, "diff": check_diff,
  "envdefault": check_envdefault, "builders": check_builders, "camera": check_camera, "outputs": check_outputs,
- "animrays": check_animrays}[check]()
+ "animrays": check_animrays, "skinrays": check_skinrays}[check]()
 sys.exit(1 if failures else 0)

@@ -13,6 +13,10 @@ if(TARGET ropetrace)
     if(TARGET rt_backend_gl)
       add_test(NAME seq_alone_box COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_box ${RT_BOX} cpu gl)
       add_test(NAME seq_frame_key COMMAND ${RT_SEQ_CHECK} frame ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_frame builtin:cornell cpu gl)
+      # a skinned mesh: posed, refit and uploaded per frame, CPU = GL
+      add_test(NAME seq_alone_cesiumman COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_cman
+               ${RT_SHARED_DIR}/scenes/cesium_man/CesiumMan.glb cpu gl)
+      set_tests_properties(seq_alone_cesiumman PROPERTIES TIMEOUT 300)
       add_test(NAME seq_gl_upload COMMAND ${RT_SEQ_CHECK} upload ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_upload
                ${RT_SHARED_DIR}/scenes/simple_instancing/SimpleInstancing.glb ${RT_TRUCK})
       set_tests_properties(seq_gl_upload PROPERTIES TIMEOUT 120)
