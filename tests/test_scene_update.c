@@ -1,5 +1,6 @@
 /* test_scene_update.c - the per-frame scene tree update (rt_accel_update_scene) over whole clips:
- * the shared animated scenes (BoxAnimated, CesiumMilkTruck, RecursiveSkeletons) and a generated
+ * the shared animated scenes (BoxAnimated, CesiumMilkTruck, RecursiveSkeletons; skinned: CesiumMan
+ * and Fox's Run, whose mesh trees are refit: valid roped trees over the posed triangles) and a generated
  * swarm of instances that scatter, so that refit degrades until the rule rebuilds. After every
  * frame the scene tree is a valid roped tree whose leaf boxes hold their instances' world
  * triangles (check_scene_tree), the method is the one the rule names, and the closest hits of a
@@ -54,6 +55,36 @@ typedef struct clip_count {
 
 /* One frame: update acc (posed scene sc), check the tree, the rule and the hits against a fresh
  * build. */
+/* A deformed mesh's tree after the update: a valid roped tree over its kept triangles, whose RtTri
+ * are the posed mesh's triangles (by prim id) and whose leaf boxes hold them. */
+static void check_mesh_trees(const rt_accel *acc, const rt_scene *sc, const char *what)
+{
+    for (uint32_t mi = 0; mi < sc->num_meshes; ++mi) {
+        const rt_accel_mesh *am = &acc->meshes[mi];
+        const rt_mesh *m = &sc->meshes[mi];
+        if (!m->deform || !am->node_count)
+            continue;
+        float *bmin = malloc(6 * (size_t)am->tri_count * sizeof *bmin), *bmax = bmin + 3 * (size_t)am->tri_count;
+        int same = 1;
+        for (uint32_t k = 0; k < am->tri_count; ++k) {
+            const RtTri *tri = &acc->tris[am->tri_offset + k];
+            const float *vs[3] = {tri->v0, tri->v1, tri->v2};
+            for (int c = 0; c < 3; ++c) {
+                same &= memcmp(vs[c], m->positions + 3 * (size_t)m->indices[3 * (size_t)tri->prim + c], 12) == 0;
+                for (int a = 0; a < 3; ++a) {
+                    float lo = fminf(vs[0][a], fminf(vs[1][a], vs[2][a])), hi = fmaxf(vs[0][a], fmaxf(vs[1][a], vs[2][a]));
+                    bmin[3 * (size_t)k + a] = lo;
+                    bmax[3 * (size_t)k + a] = hi;
+                }
+            }
+        }
+        CHECK(same, "%s: mesh %u: the tree's triangles are the posed mesh's", what, mi);
+        CHECK(rt_bvh_validate(acc->nodes + am->node_offset, am->node_count, am->tri_count, bmin, bmax, NULL) == 0,
+              "%s: mesh %u tree invalid after the update: %s", what, mi, rt_last_error());
+        free(bmin);
+    }
+}
+
 static void check_frame(rt_accel *acc, const rt_scene *sc, const rt_accel_desc *d, clip_count *cc, const char *what)
 {
     const double built = acc->scene_built_sah;
@@ -63,7 +94,8 @@ static void check_frame(rt_accel *acc, const rt_scene *sc, const rt_accel_desc *
     if (st != RT_OK)
         return;
     check_scene_tree(acc, sc, what);
-    CHECK(u.moved ? u.rebuilt == !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built) : !u.rebuilt,
+    check_mesh_trees(acc, sc, what);
+    CHECK(u.meshes_rebuilt || (u.moved || u.deformed ? u.rebuilt == !(u.refit_sah <= RT_REFIT_MAX_SAH_GROWTH * built) : !u.rebuilt),
           "%s: %s with refit SAH %.4f against %.4f at the last build", what, u.rebuilt ? "rebuilt" : "refit",
           u.refit_sah, built);
     CHECK(u.sah == acc->scene_stats.sah && (u.rebuilt || u.sah == u.refit_sah), "%s: reported SAH", what);
@@ -91,18 +123,18 @@ static void check_frame(rt_accel *acc, const rt_scene *sc, const rt_accel_desc *
     rt_accel_release(fresh);
 }
 
-static void check_clip(const char *rel, uint32_t frames, rt_rope_order order)
+static void check_clip(const char *rel, uint32_t anim, uint32_t frames, rt_rope_order order)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/scenes/%s", RT_SHARED_DIR, rel);
     rt_scene *sc = NULL;
     rt_set_quiet(1);
     REQUIRE(rt_scene_load(path, &sc) == RT_OK, "%s: %s", rel, rt_last_error());
-    REQUIRE(sc->num_animations > 0, "%s: has an animation", rel);
+    REQUIRE(sc->num_animations > anim, "%s: has animation %u", rel, anim);
     double t0, t1;
-    rt_anim_time_range(&sc->animations[0], &t0, &t1);
+    rt_anim_time_range(&sc->animations[anim], &t0, &t1);
     rt_accel_desc d = {.build = {.builder = RT_BUILDER_PLOC}, .flatten = RT_FLATTEN_AUTO, .rope_order = order};
-    REQUIRE(rt_anim_pose(sc, 0, t0) == RT_OK, "%s: pose: %s", rel, rt_last_error());
+    REQUIRE(rt_anim_pose(sc, (int32_t)anim, t0) == RT_OK, "%s: pose: %s", rel, rt_last_error());
     rt_accel *acc = NULL;
     REQUIRE(rt_accel_build(sc, &d, &acc) == RT_OK, "%s: build: %s", rel, rt_last_error());
     clip_count cc = {0, 0, 0};
@@ -110,7 +142,7 @@ static void check_clip(const char *rel, uint32_t frames, rt_rope_order order)
         char what[1100];
         double t = t0 + (t1 - t0) * f / frames;
         snprintf(what, sizeof what, "%s at %.4f s", rel, t);
-        REQUIRE(rt_anim_pose(sc, 0, t) == RT_OK, "%s: pose: %s", what, rt_last_error());
+        REQUIRE(rt_anim_pose(sc, (int32_t)anim, t) == RT_OK, "%s: pose: %s", what, rt_last_error());
         check_frame(acc, sc, &d, &cc, what);
     }
     printf("%s: %u frames, %u refit, %u rebuilt\n", rel, cc.frames, cc.refit, cc.rebuild);
@@ -199,9 +231,11 @@ static void check_swarm(uint32_t n, uint32_t frames, rt_rope_order order)
 
 int main(void)
 {
-    check_clip("box_animated/BoxAnimated.glb", 12, RT_ROPE_DIRECTION);
-    check_clip("cesium_milk_truck/CesiumMilkTruck.glb", 12, RT_ROPE_FIXED);
-    check_clip("recursive_skeletons/RecursiveSkeletons.glb", 6, RT_ROPE_DIRECTION);
+    check_clip("box_animated/BoxAnimated.glb", 0, 12, RT_ROPE_DIRECTION);
+    check_clip("cesium_milk_truck/CesiumMilkTruck.glb", 0, 12, RT_ROPE_FIXED);
+    check_clip("recursive_skeletons/RecursiveSkeletons.glb", 0, 6, RT_ROPE_DIRECTION);
+    check_clip("cesium_man/CesiumMan.glb", 0, 8, RT_ROPE_DIRECTION);
+    check_clip("fox/Fox.glb", 2, 12, RT_ROPE_FIXED);
     check_swarm(300, 12, RT_ROPE_DIRECTION);
     check_swarm(300, 12, RT_ROPE_FIXED);
     return rt_test_finish("test_scene_update");
