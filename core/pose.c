@@ -33,8 +33,10 @@ void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *weights)
                     const float *j = joint_rows + 12 * (size_t)df->joints[i];
                     const vec4 r0 = make_vec4(j[0], j[1], j[2], j[3]), r1 = make_vec4(j[4], j[5], j[6], j[7]),
                                r2 = make_vec4(j[8], j[9], j[10], j[11]);
-                    sp = rt_pose_skin_add(sp, df->joint_weights[i], r0, r1, r2, p, true);
-                    sn = rt_pose_skin_add(sn, df->joint_weights[i], r0, r1, r2, n, false);
+                    const float w = df->joint_weights[i];
+                    const int first = s == 0 && k == 0;
+                    sp = first ? rt_pose_skin(w, r0, r1, r2, p, true) : rt_pose_skin_add(sp, w, r0, r1, r2, p, true);
+                    sn = first ? rt_pose_skin(w, r0, r1, r2, n, false) : rt_pose_skin_add(sn, w, r0, r1, r2, n, false);
                 }
             p = sp;
             n = rt_pose_unit(sn);

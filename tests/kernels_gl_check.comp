@@ -2,9 +2,12 @@
 // which runs the same functions in C and compares every output word.
 // RT_CHECK_MODE 0: numeric.h on pairs (x, y): rt_rcp(x), rt_div(x, y), rt_sqrt(x), rt_rsqrt(x).
 // RT_CHECK_MODE 1: traverse.h on rays (8 floats each): closest hit, any hit, statistics.
+// RT_CHECK_MODE 2: pose.h on vertices (40 floats each: p, n, 2 morph weights, 2 deltas, 2 skin
+//                  weights, 2 joint matrices as 3 rows of 4): the posed position and unit normal.
 // RT_CHECK_N: the number of items (the grid may overhang it).
 #include "core/kernels/traverse.h"
 #include "core/kernels/loop_guard.h"
+#include "core/kernels/pose.h"
 
 layout(local_size_x = 64) in;
 layout(std430, binding = 4) readonly buffer RtCheckIn { uint b_check_in[]; };
@@ -23,6 +26,32 @@ void main()
     b_check_out[4u * i + 1u] = floatBitsToUint(rt_div(x, y));
     b_check_out[4u * i + 2u] = floatBitsToUint(rt_sqrt(x));
     b_check_out[4u * i + 3u] = floatBitsToUint(rt_rsqrt(x));
+#elif RT_CHECK_MODE == 2
+    uint b = 40u * i;
+#define RT_IN(k) uintBitsToFloat(b_check_in[b + (k)])
+    vec3 p = make_vec3(RT_IN(0u), RT_IN(1u), RT_IN(2u));
+    vec3 n = make_vec3(RT_IN(3u), RT_IN(4u), RT_IN(5u));
+    p = rt_pose_morph(p, RT_IN(6u), make_vec3(RT_IN(8u), RT_IN(9u), RT_IN(10u)));
+    p = rt_pose_morph(p, RT_IN(7u), make_vec3(RT_IN(11u), RT_IN(12u), RT_IN(13u)));
+    vec4 r0 = make_vec4(RT_IN(16u), RT_IN(17u), RT_IN(18u), RT_IN(19u));
+    vec4 r1 = make_vec4(RT_IN(20u), RT_IN(21u), RT_IN(22u), RT_IN(23u));
+    vec4 r2 = make_vec4(RT_IN(24u), RT_IN(25u), RT_IN(26u), RT_IN(27u));
+    vec3 sp = rt_pose_skin(RT_IN(14u), r0, r1, r2, p, true);
+    vec3 sn = rt_pose_skin(RT_IN(14u), r0, r1, r2, n, false);
+    r0 = make_vec4(RT_IN(28u), RT_IN(29u), RT_IN(30u), RT_IN(31u));
+    r1 = make_vec4(RT_IN(32u), RT_IN(33u), RT_IN(34u), RT_IN(35u));
+    r2 = make_vec4(RT_IN(36u), RT_IN(37u), RT_IN(38u), RT_IN(39u));
+    sp = rt_pose_skin_add(sp, RT_IN(15u), r0, r1, r2, p, true);
+    sn = rt_pose_skin_add(sn, RT_IN(15u), r0, r1, r2, n, false);
+    n = rt_pose_unit(sn);
+    b_check_out[8u * i] = floatBitsToUint(sp.x);
+    b_check_out[8u * i + 1u] = floatBitsToUint(sp.y);
+    b_check_out[8u * i + 2u] = floatBitsToUint(sp.z);
+    b_check_out[8u * i + 3u] = floatBitsToUint(n.x);
+    b_check_out[8u * i + 4u] = floatBitsToUint(n.y);
+    b_check_out[8u * i + 5u] = floatBitsToUint(n.z);
+    b_check_out[8u * i + 6u] = 0u;
+    b_check_out[8u * i + 7u] = 0u;
 #else
     uint b = 8u * i;
     RtRay ray = rt_make_ray(make_vec3(uintBitsToFloat(b_check_in[b]), uintBitsToFloat(b_check_in[b + 1u]),

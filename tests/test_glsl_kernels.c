@@ -55,6 +55,11 @@ static const glsl_case k_cases[] = {
      " + floatBitsToUint(t.v0[0] + t.v1[1] + t.v2[2]) + in_.node_offset + in_.node_count + in_.tri_offset"
      " + in_.material_offset + in_.mesh + in_.flags + floatBitsToUint(in_.inv_linear[8] + in_.t_lo[2] +"
      " in_.object_to_world[0]) + h.scene_node_offset + h.scene_node_count + h.num_instances + h.num_tris;\n"},
+    {"pose.h", "default", "",
+     "vec4 r = make_vec4(" IN_F(0) ", " IN_F(1) ", " IN_F(2) ", " IN_F(3) ");\n"
+     "vec3 p = rt_pose_morph(" IN_V3(4) ", " IN_F(5) ", " IN_V3(6) ");\n"
+     "vec3 q = rt_pose_skin_add(rt_pose_skin(" IN_F(7) ", r, r, r, p, true), " IN_F(8) ", r, r, r, p, io[9] != 0u);\n"
+     "io[10] = floatBitsToUint(v3_dot(rt_pose_unit(q), p));\n"},
     {"numeric.h", "default", "",
      "io[4] = floatBitsToUint(rt_rcp(" IN_F(0) "));\n"
      "io[5] = floatBitsToUint(rt_div(" IN_F(0) ", " IN_F(1) "));\n"

@@ -1,10 +1,12 @@
 /* test_kernels_gl - the kernels' central promise: the GL driver takes the same branches as C, bit
  * for bit. numeric.h over ~1.2M inputs (every class: random bits, all mantissas of [1,2) at a few
- * exponents, zeros, denormals, infinities, NaN) and the whole traversal (closest hit, any hit and
+ * exponents, zeros, denormals, infinities, NaN), pose.h (morph targets, two skin slots and the
+ * normal's renormalisation over random vertices, weights and joint matrices) and the whole traversal (closest hit, any hit and
  * the node/triangle counts) over rays on the three test scenes of kernel_scenes.h run in
  * tests/kernels_gl_check.comp and in C; every output word must be equal (NaN = NaN, payload
  * aside). Runs under OSMesa (llvmpipe) here; RT_GL_PLATFORM=egl selects EGL (the GPU machine). */
 #include "core/kernels/traverse.h"
+#include "core/kernels/pose.h"
 #include "kernel_scenes.h"
 #include "rt_gl.h"
 #include "rt_test.h"
@@ -81,6 +83,54 @@ static void check_numeric(void)
     CHECK(differ == 0, "numeric.h: %ld results differ between GL and C", differ);
 }
 
+/* A float in [-s, s] of random bits' uniform value, or zero one time in 16 (zero weights and
+ * joint entries are common in real skins). */
+static float rnd_in(float s)
+{
+    uint r = rnd_u32();
+    return (r & 15u) == 0u ? 0.0f : s * (2.0f * (float)(r >> 8) * 0x1p-24f - 1.0f);
+}
+
+static void check_pose(void)
+{
+    enum { N = 200000, W = 40 };
+    static uint in[W * N], gpu[8 * N];
+    for (uint i = 0; i < N; i++) {
+        float f[W];
+        for (int k = 0; k < W; k++)
+            f[k] = rnd_in(k < 6 ? 4.0f : k < 8 || (k >= 14 && k < 16) ? 1.0f : 2.0f);
+        if (i % 97u == 0u) /* a zero normal stays zero */
+            f[3] = f[4] = f[5] = 0.0f;
+        memcpy(in + W * i, f, sizeof f);
+    }
+    char defines[128];
+    snprintf(defines, sizeof defines, "#define RT_CHECK_MODE 2\n#define RT_CHECK_N %uu\n", (unsigned)N);
+    run_check(defines, in, sizeof in, gpu, sizeof gpu, N);
+    long differ = 0;
+    for (uint i = 0; i < N; i++) {
+        float f[W];
+        memcpy(f, in + W * i, sizeof f);
+        vec3 p = make_vec3(f[0], f[1], f[2]), n = make_vec3(f[3], f[4], f[5]);
+        p = rt_pose_morph(p, f[6], make_vec3(f[8], f[9], f[10]));
+        p = rt_pose_morph(p, f[7], make_vec3(f[11], f[12], f[13]));
+        vec3 sp = make_vec3(0.0f, 0.0f, 0.0f), sn = sp;
+        for (int s = 0; s < 2; s++) {
+            const float *j = f + 16 + 12 * s;
+            vec4 r0 = make_vec4(j[0], j[1], j[2], j[3]), r1 = make_vec4(j[4], j[5], j[6], j[7]),
+                 r2 = make_vec4(j[8], j[9], j[10], j[11]);
+            sp = s ? rt_pose_skin_add(sp, f[15], r0, r1, r2, p, true) : rt_pose_skin(f[14], r0, r1, r2, p, true);
+            sn = s ? rt_pose_skin_add(sn, f[15], r0, r1, r2, n, false) : rt_pose_skin(f[14], r0, r1, r2, n, false);
+        }
+        n = rt_pose_unit(sn);
+        uint c[6] = {bits(sp.x), bits(sp.y), bits(sp.z), bits(n.x), bits(n.y), bits(n.z)};
+        for (int k = 0; k < 6; k++)
+            if (!same_word(gpu[8 * i + k], c[k]) && differ++ < 10)
+                fprintf(stderr, "pose: vertex %u word %d: GL 0x%08x, C 0x%08x\n", i, k, gpu[8 * i + k], c[k]);
+    }
+    printf("pose.h: %d vertices, %ld words differ between GL and C\n", N, differ);
+    CHECK(differ == 0, "pose.h: %ld results differ between GL and C", differ);
+}
+
 static void check_traversal(const char *name, const scene *s, uint32_t nrays)
 {
     RtKernelData kd = kernel_data(s);
@@ -145,6 +195,7 @@ int main(void)
     const rt_gl_info *info = rt_gl_get_info(g_gl);
     printf("GL: %s, %s\n", info->renderer, info->version);
     check_numeric();
+    check_pose();
     build_scenes();
     check_traversal("single level", &g_s1, 20000);
     check_traversal("two level", &g_s2, 20000);

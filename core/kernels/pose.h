@@ -34,15 +34,24 @@ RT_FN float rt_pose_row(vec4 r, vec3 p, bool affine)
     return d;
 }
 
-/* acc + w (J p) for the joint rows r0 r1 r2; affine false applies the linear part (normals) */
-RT_FN vec3 rt_pose_skin_add(vec3 acc, float w, vec4 r0, vec4 r1, vec4 r2, vec3 p, bool affine)
+/* w (J p) for the joint rows r0 r1 r2; affine false applies the linear part (normals). The first
+ * slot's term starts a vertex's sum: a sum started at a constant 0 is folded to its term by
+ * Mesa, which turns the IEEE +0 of (+0) + (-0) into -0 (kernel-check found it). */
+RT_FN vec3 rt_pose_skin(float w, vec4 r0, vec4 r1, vec4 r2, vec3 p, bool affine)
 {
     RT_PRECISE float x = w * rt_pose_row(r0, p, affine);
     RT_PRECISE float y = w * rt_pose_row(r1, p, affine);
     RT_PRECISE float z = w * rt_pose_row(r2, p, affine);
-    RT_PRECISE float ax = acc.x + x;
-    RT_PRECISE float ay = acc.y + y;
-    RT_PRECISE float az = acc.z + z;
+    return make_vec3(x, y, z);
+}
+
+/* acc + w (J p), the later slots */
+RT_FN vec3 rt_pose_skin_add(vec3 acc, float w, vec4 r0, vec4 r1, vec4 r2, vec3 p, bool affine)
+{
+    RT_PRECISE vec3 t = rt_pose_skin(w, r0, r1, r2, p, affine);
+    RT_PRECISE float ax = acc.x + t.x;
+    RT_PRECISE float ay = acc.y + t.y;
+    RT_PRECISE float az = acc.z + t.z;
     return make_vec3(ax, ay, az);
 }
 
