@@ -1,0 +1,235 @@
+/* test_skin.c - skinning through the loader, posing and the per-frame update on a generated file:
+ * a closed tube (rings of shared vertices, capped) bent by a joint that rotates 90 degrees about
+ * x over one second, its weights split over JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1.
+ *
+ * The hard case: at every frame, rays from inside the bent tube (ring centres, random directions)
+ * all hit it - the posed mesh stays watertight, on a fresh build and on the refit tree. Also the
+ * top cap's centre at t = 1 against its position derived by hand, and bad skin data (a JOINTS
+ * value beyond the joints, too few inverse bind matrices, a WEIGHTS count unlike POSITION's):
+ * one line naming the file, no crash. Writes skin_gen.gltf and the bad variants (fixture
+ * skin_files) for tests/bad_input.cmake. */
+#include "rt_test.h"
+#include "core/rt_accel.h"
+#include "core/rt_anim.h"
+#include "core/kernels/traverse.h"
+#include "io/rt_io.h"
+#include <math.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+enum { RINGS = 16, SEGS = 24, NV = (RINGS + 1) * SEGS + 2, NT = RINGS * SEGS * 2 + 2 * SEGS };
+enum { GOOD, BAD_JOINT, BAD_IBM, BAD_WEIGHTS_COUNT, NUM_VARIANTS };
+static const char *const variant_names[] = {"skin_gen.gltf", "skin_bad_joint.gltf", "skin_bad_ibm.gltf",
+                                            "skin_bad_weights_count.gltf"};
+
+static uint64_t rng_state = 4242;
+static double rnd(void)
+{
+    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void base64(const unsigned char *in, size_t n, char *out)
+{
+    static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    size_t o = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
+        out[o++] = tab[v >> 18 & 63];
+        out[o++] = tab[v >> 12 & 63];
+        out[o++] = i + 1 < n ? tab[v >> 6 & 63] : '=';
+        out[o++] = i + 2 < n ? tab[v & 63] : '=';
+    }
+    out[o] = '\0';
+}
+
+/* Buffer sections, in bytes: positions, indices, JOINTS_0, WEIGHTS_0, JOINTS_1, WEIGHTS_1, two
+ * inverse bind matrices, two key times, two rotations. */
+#define OFF_POS 0
+#define OFF_IDX (OFF_POS + 12 * NV)
+#define OFF_J0 (OFF_IDX + 12 * NT)
+#define OFF_W0 (OFF_J0 + 4 * NV)
+#define OFF_J1 (OFF_W0 + 16 * NV)
+#define OFF_W1 (OFF_J1 + 4 * NV)
+#define OFF_IBM (OFF_W1 + 16 * NV)
+#define OFF_TIME (OFF_IBM + 128)
+#define OFF_ROT (OFF_TIME + 8)
+#define BUF_BYTES (OFF_ROT + 32)
+
+/* Joint 0 at the origin, joint 1 one unit up (its child); the tube (radius 0.3) runs from y = 0 to
+ * 2, joint 1's weight ramping from 0 at y = 0.7 to 1 at y = 1.3, each vertex's weights halved
+ * into the two sets. Joint 1 turns from no rotation (t = 0) to 90 degrees about x (t = 1). */
+static void write_gltf(int variant, char *path, size_t cap)
+{
+    static unsigned char buf[BUF_BYTES];
+    float *pos = (float *)(buf + OFF_POS), *w0 = (float *)(buf + OFF_W0), *w1 = (float *)(buf + OFF_W1);
+    uint32_t *idx = (uint32_t *)(buf + OFF_IDX);
+    unsigned char *j0 = buf + OFF_J0, *j1 = buf + OFF_J1;
+    for (int v = 0; v < NV; ++v) {
+        double x, y, z;
+        if (v < (RINGS + 1) * SEGS) {
+            int i = v / SEGS, s = v % SEGS;
+            x = 0.3 * cos(2 * PI * s / SEGS);
+            z = 0.3 * sin(2 * PI * s / SEGS);
+            y = 2.0 * i / RINGS;
+        } else {
+            x = z = 0.0;
+            y = v == NV - 2 ? 0.0 : 2.0;
+        }
+        pos[3 * v] = (float)x;
+        pos[3 * v + 1] = (float)y;
+        pos[3 * v + 2] = (float)z;
+        float b = (float)fmin(1.0, fmax(0.0, (y - 0.7) / 0.6)), a = 1.0f - b;
+        const float ws[4] = {0.5f * a, 0.5f * b, 0.0f, 0.0f};
+        const unsigned char js[4] = {0, 1, 0, 0};
+        memcpy(w0 + 4 * v, ws, sizeof ws);
+        memcpy(w1 + 4 * v, ws, sizeof ws);
+        memcpy(j0 + 4 * v, js, sizeof js);
+        memcpy(j1 + 4 * v, js, sizeof js);
+    }
+    if (variant == BAD_JOINT)
+        j1[4 * (NV - 1) + 1] = 2; /* the top centre's weight on a third joint of two */
+    int t = 0;
+    for (int i = 0; i < RINGS; ++i)
+        for (int s = 0; s < SEGS; ++s) {
+            uint32_t a = (uint32_t)(i * SEGS + s), b = (uint32_t)(i * SEGS + (s + 1) % SEGS);
+            const uint32_t q[6] = {a, b, a + SEGS, b, b + SEGS, a + SEGS};
+            memcpy(idx + 6 * t++, q, sizeof q);
+        }
+    uint32_t *cap_idx = idx + 6 * t;
+    for (int s = 0; s < SEGS; ++s) {
+        uint32_t a = (uint32_t)s, b = (uint32_t)((s + 1) % SEGS);
+        const uint32_t lo[3] = {NV - 2, b, a}, hi[3] = {NV - 1, RINGS * SEGS + a, RINGS * SEGS + b};
+        memcpy(cap_idx + 6 * s, lo, sizeof lo);
+        memcpy(cap_idx + 6 * s + 3, hi, sizeof hi);
+    }
+    float ibm[32] = {0};
+    for (int k = 0; k < 4; ++k)
+        ibm[5 * k] = ibm[16 + 5 * k] = 1.0f;
+    ibm[16 + 13] = -1.0f; /* joint 1's bind pose is one unit up: its inverse moves down */
+    memcpy(buf + OFF_IBM, ibm, sizeof ibm);
+    const float times[2] = {0.0f, 1.0f}, rot[8] = {0, 0, 0, 1, (float)sin(PI / 4), 0, 0, (float)cos(PI / 4)};
+    memcpy(buf + OFF_TIME, times, sizeof times);
+    memcpy(buf + OFF_ROT, rot, sizeof rot);
+    char *b64 = malloc(4 * (BUF_BYTES / 3 + 2) + 1);
+    REQUIRE(b64, "out of memory");
+    base64(buf, BUF_BYTES, b64);
+    snprintf(path, cap, "%s/%s", RT_BINARY_DIR, variant_names[variant]);
+    FILE *f = fopen(path, "w");
+    REQUIRE(f, "cannot write %s", path);
+    fprintf(f,
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0,2]}],"
+            "\"nodes\":[{\"name\":\"root\",\"children\":[1]},{\"name\":\"bend\",\"translation\":[0,1,0]},"
+            "{\"name\":\"tube\",\"mesh\":0,\"skin\":0,\"translation\":[5,0,0]}],"
+            "\"skins\":[{\"joints\":[0,1],\"inverseBindMatrices\":6}],"
+            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"JOINTS_0\":2,\"WEIGHTS_0\":3,"
+            "\"JOINTS_1\":4,\"WEIGHTS_1\":5},\"indices\":1}]}],"
+            "\"buffers\":[{\"byteLength\":%d,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+            "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},"
+            "{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},"
+            "{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":%d},"
+            "{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":128},{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":8},"
+            "{\"buffer\":0,\"byteOffset\":%d,\"byteLength\":32}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%d,\"type\":\"VEC3\"},"
+            "{\"bufferView\":1,\"componentType\":5125,\"count\":%d,\"type\":\"SCALAR\"},"
+            "{\"bufferView\":2,\"componentType\":5121,\"count\":%d,\"type\":\"VEC4\"},"
+            "{\"bufferView\":3,\"componentType\":5126,\"count\":%d,\"type\":\"VEC4\"},"
+            "{\"bufferView\":4,\"componentType\":5121,\"count\":%d,\"type\":\"VEC4\"},"
+            "{\"bufferView\":5,\"componentType\":5126,\"count\":%d,\"type\":\"VEC4\"},"
+            "{\"bufferView\":6,\"componentType\":5126,\"count\":%d,\"type\":\"MAT4\"},"
+            "{\"bufferView\":7,\"componentType\":5126,\"count\":2,\"type\":\"SCALAR\"},"
+            "{\"bufferView\":8,\"componentType\":5126,\"count\":2,\"type\":\"VEC4\"}],"
+            "\"animations\":[{\"name\":\"bend\",\"samplers\":[{\"input\":7,\"output\":8,\"interpolation\":\"LINEAR\"}],"
+            "\"channels\":[{\"sampler\":0,\"target\":{\"node\":1,\"path\":\"rotation\"}}]}]}\n",
+            BUF_BYTES, b64, OFF_POS, 12 * NV, OFF_IDX, 12 * NT, OFF_J0, 4 * NV, OFF_W0, 16 * NV, OFF_J1, 4 * NV, OFF_W1,
+            16 * NV, OFF_IBM, OFF_TIME, OFF_ROT, NV, 3 * NT, NV, NV, NV, variant == BAD_WEIGHTS_COUNT ? NV - 1 : NV,
+            variant == BAD_IBM ? 1 : 2);
+    free(b64);
+    REQUIRE(fclose(f) == 0, "cannot write %s", path);
+}
+
+/* Rays from the posed ring centres (rings 1 .. RINGS-1) in random directions: how many miss. */
+static uint32_t misses(const rt_accel *acc, const rt_mesh *m, uint32_t nrays)
+{
+    RtKernelData kd = rt_accel_kernel_data(acc);
+    uint32_t miss = 0;
+    for (uint32_t k = 0; k < nrays; ++k) {
+        int ring = 1 + (int)(k % (RINGS - 1));
+        double c[3] = {0, 0, 0};
+        for (int s = 0; s < SEGS; ++s)
+            for (int a = 0; a < 3; ++a)
+                c[a] += m->positions[3 * (ring * SEGS + s) + a] / SEGS;
+        double d[3] = {rnd() - 0.5, rnd() - 0.5, rnd() - 0.5};
+        RtRay r = rt_make_ray(make_vec3((float)c[0], (float)c[1], (float)c[2]),
+                              make_vec3((float)d[0], (float)d[1], (float)d[2]), 0.0f, INFINITY);
+        RtTraceStats st = {0, 0, 0};
+        miss += rt_trace_closest(&kd, r, &st).inst == RT_INVALID_ID;
+    }
+    return miss;
+}
+
+static void check_watertight(void)
+{
+    char path[1024];
+    write_gltf(GOOD, path, sizeof path);
+    rt_scene *s = NULL;
+    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s", rt_last_error());
+    REQUIRE(s->num_meshes == 1 && s->meshes[0].deform && s->meshes[0].deform->num_sets == 2,
+            "%s: one deformed mesh with two JOINTS/WEIGHTS sets", path);
+    REQUIRE(s->meshes[0].num_tris == NT, "%u triangles", s->meshes[0].num_tris);
+    rt_accel_desc d = {0};
+    rt_accel *upd = NULL;
+    REQUIRE(rt_anim_pose(s, 0, 0.0) == RT_OK, "pose: %s", rt_last_error());
+    REQUIRE(rt_accel_build(s, &d, &upd) == RT_OK, "build: %s", rt_last_error());
+    const uint32_t nrays = 4000;
+    for (int f = 0; f <= 10; ++f) {
+        const double t = 0.1 * f;
+        REQUIRE(rt_anim_pose(s, 0, t) == RT_OK, "pose at %g: %s", t, rt_last_error());
+        rt_scene_update u;
+        CHECK(rt_accel_update_scene(upd, s, &d, &u) == RT_OK, "update at %g: %s", t, rt_last_error());
+        CHECK(u.deformed == 1, "at %g: %u meshes deformed", t, u.deformed);
+        rt_accel *fresh = NULL;
+        REQUIRE(rt_accel_build(s, &d, &fresh) == RT_OK, "build at %g: %s", t, rt_last_error());
+        uint32_t mf = misses(fresh, &s->meshes[0], nrays), mu = misses(upd, &s->meshes[0], nrays);
+        CHECK(mf == 0 && mu == 0, "t = %g: %u (fresh build) and %u (updated tree) of %u rays from inside miss", t, mf,
+              mu, nrays);
+        rt_accel_release(fresh);
+    }
+    printf("bent tube: 11 frames x %u rays from inside, fresh and updated trees checked\n", nrays);
+    /* at t = 1 the top centre (0,2,0), all joint 1: T(0,1,0) Rx(90) T(0,-1,0) takes it to (0,1,1);
+     * the tube node's own translation (5,0,0) is ignored, as glTF says for a skinned mesh */
+    const float *top = s->meshes[0].positions + 3 * (NV - 1);
+    CHECK(fabs(top[0]) < 1e-6 && fabs(top[1] - 1.0) < 1e-6 && fabs(top[2] - 1.0) < 1e-6, "top centre at t = 1: (%g %g %g)",
+          top[0], top[1], top[2]);
+    const float *bottom = s->meshes[0].positions + 3 * (NV - 2);
+    CHECK(bottom[0] == 0.0f && bottom[1] == 0.0f && bottom[2] == 0.0f, "bottom centre stays at the origin");
+    rt_accel_release(upd);
+    rt_scene_release(s);
+}
+
+static void check_bad(void)
+{
+    for (int v = BAD_JOINT; v < NUM_VARIANTS; ++v) {
+        char path[1024];
+        write_gltf(v, path, sizeof path);
+        rt_scene *b = NULL;
+        rt_status st = rt_scene_load(path, &b);
+        if (st == RT_OK)
+            st = rt_anim_pose(b, 0, 0.5);
+        CHECK(st == RT_ERR_INPUT, "%s accepted", path);
+        const char *msg = rt_last_error();
+        CHECK(msg && strstr(msg, path) == msg && !strchr(msg, '\n'), "%s: message '%s'", path, msg ? msg : "");
+        printf("%s -> %s\n", variant_names[v], msg ? msg : "");
+        rt_scene_release(b);
+    }
+}
+
+int main(void)
+{
+    rt_set_quiet(1);
+    check_watertight();
+    check_bad();
+    return rt_test_finish("test_skin");
+}
