@@ -12,7 +12,7 @@ if(TARGET ropetrace)
     malformed_json.gltf=2 missing_bin.gltf=2 index_out_of_range.gltf=2 accessor_out_of_bounds.gltf=2
     mesh_out_of_range.gltf=2 node_cycle.gltf=2 node_self_child.gltf=2 required_extension.gltf=2
     gltf_1_0.gltf=2 absurd_count.gltf=2 absurd_index_count.gltf=2 absurd_buffer_length.gltf=2
-    bad_component_type.gltf=2 nan_positions.gltf=0 inf_positions.gltf=0)
+    bad_component_type.gltf=2 nan_positions.gltf=0 inf_positions.gltf=0 morph_bad_weights.gltf=2)
   foreach(entry ${RT_BAD_SCENES})
     string(REPLACE "=" ";" kv ${entry})
     list(GET kv 0 file)
@@ -22,7 +22,7 @@ if(TARGET ropetrace)
   endforeach()
   # bad animation data (written by test_anim): loads as stored, refused where --time uses it
   foreach(file anim_bad_decreasing.gltf anim_bad_cubic_count.gltf anim_bad_rotation_type.gltf
-               anim_bad_interpolation.gltf anim_bad_nan_time.gltf)
+               anim_bad_interpolation.gltf anim_bad_nan_time.gltf morph_bad_channel.gltf)
     add_test(NAME bad_input_${file} COMMAND ${RT_BAD_CHECK} 2 ${file} $<TARGET_FILE:ropetrace> bvh ${RT_BAD}/${file} --time 0.5)
     set_tests_properties(bad_input_${file} PROPERTIES LABELS bad_input TIMEOUT 60)
   endforeach()

@@ -1,6 +1,8 @@
 /* test_skin.c - skinning through the loader, posing and the per-frame update on a generated file:
  * a closed tube (rings of shared vertices, capped) bent by a joint that rotates 90 degrees about
- * x over one second, its weights split over JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1.
+ * x over one second, its weights split over JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1; and a
+ * morphed triangle (two targets, mesh weights, a CUBICSPLINE weights channel) posed at times whose
+ * weights are derived by hand.
  *
  * The hard case: at every frame, rays from inside the bent tube (ring centres, random directions)
  * all hit it - the posed mesh stays watertight, on a fresh build and on the refit tree. Also the
@@ -209,6 +211,81 @@ static void check_watertight(void)
     rt_scene_release(s);
 }
 
+/* Morph targets on one triangle: target 0 lifts every vertex by (0,0,1), target 1 moves vertex 1 by
+ * (1,0,0); mesh weights (0.5, 0); a CUBICSPLINE weights channel over keys 0 and 2 s:
+ * (in-tangent, value, out-tangent) = ((0,0), (0,0), (1,0)) and ((0,2), (1,1), (0,0)). Variants:
+ * three mesh weights for two targets (refused at load), and five output values per key where the
+ * cubic spline needs six (refused where --time uses it). */
+enum { MORPH_GOOD, MORPH_BAD_WEIGHTS, MORPH_BAD_CHANNEL, MORPH_VARIANTS };
+static const char *const morph_names[] = {"morph_gen.gltf", "morph_bad_weights.gltf", "morph_bad_channel.gltf"};
+
+static void write_morph(int variant, char *path, size_t cap)
+{
+    float buf[9 + 9 + 9 + 2 + 12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, /* POSITION */
+                                     0, 0, 1, 0, 0, 1, 0, 0, 1, /* target 0 */
+                                     0, 0, 0, 1, 0, 0, 0, 0, 0, /* target 1 */
+                                     0, 2,                      /* key times */
+                                     0, 0, 0, 0, 1, 0, 0, 2, 1, 1, 0, 0};
+    char b64[256];
+    base64((const unsigned char *)buf, sizeof buf, b64);
+    snprintf(path, cap, "%s/%s", RT_BINARY_DIR, morph_names[variant]);
+    FILE *f = fopen(path, "w");
+    REQUIRE(f, "cannot write %s", path);
+    fprintf(f,
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
+            "\"nodes\":[{\"mesh\":0,\"translation\":[10,0,0]}],"
+            "\"meshes\":[{\"weights\":[0.5,0%s],\"primitives\":[{\"attributes\":{\"POSITION\":0},"
+            "\"targets\":[{\"POSITION\":1},{\"POSITION\":2}]}]}],"
+            "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+            "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":36},"
+            "{\"buffer\":0,\"byteOffset\":72,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":108,\"byteLength\":8},"
+            "{\"buffer\":0,\"byteOffset\":116,\"byteLength\":48}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]},"
+            "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":3,\"componentType\":5126,\"count\":2,\"type\":\"SCALAR\"},"
+            "{\"bufferView\":4,\"componentType\":5126,\"count\":%d,\"type\":\"SCALAR\"}],"
+            "\"animations\":[{\"samplers\":[{\"input\":3,\"output\":4,\"interpolation\":\"CUBICSPLINE\"}],"
+            "\"channels\":[{\"sampler\":0,\"target\":{\"node\":0,\"path\":\"weights\"}}]}]}\n",
+            variant == MORPH_BAD_WEIGHTS ? ",0" : "", sizeof buf, b64, variant == MORPH_BAD_CHANNEL ? 10 : 12);
+    REQUIRE(fclose(f) == 0, "cannot write %s", path);
+}
+
+static void check_morph(void)
+{
+    char path[1024];
+    write_morph(MORPH_GOOD, path, sizeof path);
+    rt_scene *s = NULL;
+    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s", rt_last_error());
+    REQUIRE(s->num_meshes == 1 && s->meshes[0].deform && s->meshes[0].deform->num_targets == 2, "%s: two targets", path);
+    const float *p = s->meshes[0].positions;
+    CHECK(p[2] == 0.0f && p[3] == 1.0f, "without posing the base shape");
+    /* (time, animation, weights) and the positions of vertices 0 and 1 they give: at t = 1 (u = 1/2,
+     * interval 2) w = v0/2 + 2 b0/8 + v1/2 - 2 a1/8 = (0.75, 0); at 2 the key (1, 1); animation -1
+     * the mesh weights (0.5, 0) */
+    static const struct { double t; int anim; float z, x1; } want[] = {
+        {0.0, 0, 0.0f, 1.0f}, {1.0, 0, 0.75f, 1.0f}, {2.0, 0, 1.0f, 2.0f}, {5.0, 0, 1.0f, 2.0f}, {1.0, -1, 0.5f, 1.0f}};
+    for (size_t i = 0; i < sizeof want / sizeof *want; ++i) {
+        REQUIRE(rt_anim_pose(s, want[i].anim, want[i].t) == RT_OK, "pose: %s", rt_last_error());
+        CHECK(p[0] == 0.0f && p[2] == want[i].z && p[3] == want[i].x1 && p[5] == want[i].z && p[8] == want[i].z,
+              "morph at t = %g, animation %d: v0 (%g %g %g), v1 (%g %g %g)", want[i].t, want[i].anim, p[0], p[1], p[2],
+              p[3], p[4], p[5]);
+    }
+    CHECK(s->instances[0].object_to_world[3] == 10.0, "a morphed node keeps its own transform");
+    rt_scene_release(s);
+    write_morph(MORPH_BAD_WEIGHTS, path, sizeof path);
+    CHECK(rt_scene_load(path, &s) == RT_ERR_INPUT && strstr(rt_last_error(), path) == rt_last_error(),
+          "three weights for two targets: %s", rt_last_error());
+    rt_scene_release(s);
+    s = NULL;
+    write_morph(MORPH_BAD_CHANNEL, path, sizeof path);
+    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s: read as stored without --time: %s", path, rt_last_error());
+    CHECK(rt_anim_pose(s, 0, 1.0) == RT_ERR_INPUT && !strchr(rt_last_error(), '\n'),
+          "five values a key for two cubic-spline weights: %s", rt_last_error());
+    printf("%s -> %s\n", morph_names[MORPH_BAD_CHANNEL], rt_last_error());
+    rt_scene_release(s);
+}
+
 static void check_bad(void)
 {
     for (int v = BAD_JOINT; v < NUM_VARIANTS; ++v) {
@@ -230,6 +307,7 @@ int main(void)
 {
     rt_set_quiet(1);
     check_watertight();
+    check_morph();
     check_bad();
     return rt_test_finish("test_skin");
 }
