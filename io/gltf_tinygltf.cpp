@@ -178,6 +178,8 @@ class Loader {
     void convert_materials();
     int32_t texture(int index, int texcoord, const tinygltf::ExtensionMap &ext, int srgb, const char *what, int mat);
     uint32_t material_offset(int gm);
+    bool read_skin_set(int gm, int p, int set, size_t nv, size_t num_joints, std::vector<double> &jv,
+                       std::vector<double> &wv);
     void keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos, const std::vector<float> &nrm,
                      MeshData &d, size_t num_joints);
     void append_primitive(int gm, int p, MeshData &d, std::map<std::array<int, 3>, uint32_t> *vcache,
@@ -674,31 +676,17 @@ void Loader::append_primitive(int gm, int p, MeshData &d, std::map<std::array<in
         if (joints) {
             // vertex = sum_j w_j * J_j * v over every JOINTS_n/WEIGHTS_n set
             std::vector<double> blend(nv * 12, 0.0); // column-major 3x4 per vertex
-            for (int set = 0;; ++set) {
-                std::string js = "JOINTS_" + std::to_string(set), ws = "WEIGHTS_" + std::to_string(set);
-                int ja = attr(js.c_str()), wa = attr(ws.c_str());
-                if (ja < 0 || wa < 0)
-                    break;
-                std::vector<double> jv, wv;
-                std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, js.c_str());
-                read_accessor(ja, what, TINYGLTF_TYPE_VEC4, jv);
-                std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, ws.c_str());
-                read_accessor(wa, what, TINYGLTF_TYPE_VEC4, wv);
-                if (jv.size() != nv * 4 || wv.size() != nv * 4)
-                    fail("mesh %d primitive %d: %s/%s count differs from POSITION count", gm, p, js.c_str(), ws.c_str());
+            std::vector<double> jv, wv;
+            for (int set = 0; read_skin_set(gm, p, set, nv, joints->size(), jv, wv); ++set)
                 for (size_t v = 0; v < nv; ++v)
                     for (int k = 0; k < 4; ++k) {
                         double w = wv[v * 4 + k];
                         if (w == 0.0)
                             continue;
-                        double j = jv[v * 4 + k];
-                        if (!(j >= 0 && j < (double)joints->size()))
-                            fail("mesh %d primitive %d: joint %.0f out of range (%zu joints)", gm, p, j, joints->size());
-                        const mat4 &J = (*joints)[(size_t)j];
+                        const mat4 &J = (*joints)[(size_t)jv[v * 4 + k]];
                         for (int e = 0; e < 12; ++e)
                             blend[v * 12 + e] += w * J[e + e / 3]; // skip row 3 of each column
                     }
-            }
             for (size_t v = 0; v < nv; ++v) {
                 mat4 M{};
                 for (int c = 0; c < 4; ++c)
@@ -876,38 +864,15 @@ void Loader::keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos
     }
     if (!num_joints)
         return;
-    auto attr = [&](const std::string &name) {
-        auto it = pr.attributes.find(name);
-        return it == pr.attributes.end() ? -1 : it->second;
-    };
     size_t set = 0;
-    for (;; ++set) {
-        std::string js = "JOINTS_" + std::to_string(set), ws = "WEIGHTS_" + std::to_string(set);
-        int ja = attr(js), wa = attr(ws);
-        if (ja < 0 || wa < 0)
-            break;
-        std::vector<double> jv, wv;
-        std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, js.c_str());
-        const tinygltf::Accessor &jacc = accessor(ja, what);
-        if (jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-            jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
-            fail("%s: accessor %d must be unsigned byte or short", what, ja);
-        read_accessor(ja, what, TINYGLTF_TYPE_VEC4, jv);
-        std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, ws.c_str());
-        read_accessor(wa, what, TINYGLTF_TYPE_VEC4, wv);
-        if (jv.size() != nv * 4 || wv.size() != nv * 4)
-            fail("mesh %d primitive %d: %s/%s count differs from POSITION count", gm, p, js.c_str(), ws.c_str());
+    std::vector<double> jv, wv;
+    for (; read_skin_set(gm, p, (int)set, nv, num_joints, jv, wv); ++set) {
         if (set == d.jnt.size()) { // a set earlier primitives lacked: zero weights for their vertices
             d.jnt.emplace_back(4 * before, 0u);
             d.jwt.emplace_back(4 * before, 0.0f);
         }
         for (size_t k = 0; k < 4 * nv; ++k) {
-            if (!std::isfinite(wv[k]))
-                fail("mesh %d primitive %d %s: weight %zu is not finite", gm, p, ws.c_str(), k);
-            bool used = wv[k] != 0.0;
-            if (used && !(jv[k] < (double)num_joints))
-                fail("mesh %d primitive %d: joint %.0f out of range (%zu joints)", gm, p, jv[k], num_joints);
-            d.jnt[set].push_back(used ? (uint32_t)jv[k] : 0u);
+            d.jnt[set].push_back(wv[k] != 0.0 ? (uint32_t)jv[k] : 0u);
             d.jwt[set].push_back((float)wv[k]);
         }
     }
@@ -915,6 +880,37 @@ void Loader::keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos
         d.jnt[set].resize(4 * (before + nv), 0u);
         d.jwt[set].resize(4 * (before + nv), 0.0f);
     }
+}
+
+// JOINTS_set / WEIGHTS_set of primitive p as doubles (4 per vertex), checked where they are used:
+// joints unsigned byte or short, both nv VEC4s, weights finite, a joint with a non-zero weight
+// below num_joints. false when the primitive has no such set.
+bool Loader::read_skin_set(int gm, int p, int set, size_t nv, size_t num_joints, std::vector<double> &jv,
+                           std::vector<double> &wv)
+{
+    const tinygltf::Primitive &pr = m_.meshes[gm].primitives[p];
+    const std::string js = "JOINTS_" + std::to_string(set), ws = "WEIGHTS_" + std::to_string(set);
+    auto ji = pr.attributes.find(js), wi = pr.attributes.find(ws);
+    if (ji == pr.attributes.end() || wi == pr.attributes.end())
+        return false;
+    char what[96];
+    std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, js.c_str());
+    const tinygltf::Accessor &jacc = accessor(ji->second, what);
+    if (jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        jacc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+        fail("%s: accessor %d must be unsigned byte or short", what, ji->second);
+    read_accessor(ji->second, what, TINYGLTF_TYPE_VEC4, jv);
+    std::snprintf(what, sizeof what, "mesh %d primitive %d %s", gm, p, ws.c_str());
+    read_accessor(wi->second, what, TINYGLTF_TYPE_VEC4, wv);
+    if (jv.size() != nv * 4 || wv.size() != nv * 4)
+        fail("mesh %d primitive %d: %s/%s count differs from POSITION count", gm, p, js.c_str(), ws.c_str());
+    for (size_t k = 0; k < 4 * nv; ++k) {
+        if (!std::isfinite(wv[k]))
+            fail("mesh %d primitive %d %s: weight %zu is not finite", gm, p, ws.c_str(), k);
+        if (wv[k] != 0.0 && !(jv[k] < (double)num_joints))
+            fail("mesh %d primitive %d: joint %.0f out of range (%zu joints)", gm, p, jv[k], num_joints);
+    }
+    return true;
 }
 
 // The skin's joints and inverse bind matrices, kept once per skin a placed mesh uses.
