@@ -234,20 +234,32 @@ static rt_status pose_meshes(rt_scene *s, const rt_animation *an, uint32_t a, do
                 st = rt_fail(RT_ERR_INPUT, "%s: node %d: morph weight %u is not finite", src, df->node, k);
         }
         const rt_skin *sk = df->skin >= 0 && (uint32_t)df->skin < s->num_skins ? &s->skins[df->skin] : NULL;
+        /* the instance origin: the first joint's world translation, exact in double */
+        const double *o = sk ? world + 16 * (size_t)sk->joints[0] + 12 : NULL;
         for (uint32_t j = 0; sk && j < sk->num_joints && st == RT_OK; ++j) {
             double jm[16];
             rt_mat4_mul(world + 16 * (size_t)sk->joints[j], sk->inverse_bind + 16 * (size_t)j, jm);
             for (int r = 0; r < 3; ++r)
                 for (int c = 0; c < 4; ++c) {
-                    float f = (float)jm[4 * c + r];
+                    float f = (float)(c == 3 ? jm[12 + r] - o[r] : jm[4 * c + r]);
                     if (!isfinite(f))
                         st = rt_fail(RT_ERR_INPUT, "%s: skin %d joint %u: the joint matrix is not finite at time %.9g",
                                      src, df->skin, j, t);
                     rows[12 * j + 4 * r + c] = f;
                 }
         }
+        const float origin[3] = {sk ? (float)o[0] : 0.0f, sk ? (float)o[1] : 0.0f, sk ? (float)o[2] : 0.0f};
+        for (uint32_t i = 0; sk && i < s->num_instances && st == RT_OK; ++i) {
+            if (s->instances[i].mesh != m)
+                continue;
+            const double place[12] = {1, 0, 0, o[0], 0, 1, 0, o[1], 0, 0, 1, o[2]};
+            if (!rt_instance_set_transform(&s->instances[i], place) || !isfinite(origin[0]) || !isfinite(origin[1]) ||
+                !isfinite(origin[2]))
+                st = rt_fail(RT_ERR_INPUT, "%s: skin %d: its first joint's world translation is not finite at time "
+                             "%.9g", src, df->skin, t);
+        }
         if (st == RT_OK)
-            rt_pose_mesh(mesh, sk ? rows : NULL, wf);
+            rt_pose_mesh(mesh, sk ? rows : NULL, origin, wf);
     }
     if (st == RT_OK)
         s->animated = 1;

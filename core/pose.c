@@ -16,7 +16,7 @@ static void store3(float *p, vec3 v)
     p[2] = v.z;
 }
 
-void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *weights)
+void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *origin, const float *weights)
 {
     const rt_deform *df = m->deform;
     const size_t nv = m->num_vertices;
@@ -27,6 +27,7 @@ void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *weights)
         vec3 n = df->base_normals ? load3(df->base_normals + 3 * v) : make_vec3(0.0f, 0.0f, 0.0f);
         if (joint_rows && df->num_sets) {
             vec3 sp = make_vec3(0.0f, 0.0f, 0.0f), sn = sp;
+            float wsum = 0.0f;
             for (uint32_t s = 0; s < df->num_sets; ++s)
                 for (uint32_t k = 0; k < 4; ++k) {
                     const size_t i = ((size_t)s * nv + v) * 4 + k;
@@ -35,10 +36,11 @@ void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *weights)
                                r2 = make_vec4(j[8], j[9], j[10], j[11]);
                     const float w = df->joint_weights[i];
                     const int first = s == 0 && k == 0;
+                    wsum = first ? w : rt_pose_wsum(wsum, w);
                     sp = first ? rt_pose_skin(w, r0, r1, r2, p, true) : rt_pose_skin_add(sp, w, r0, r1, r2, p, true);
                     sn = first ? rt_pose_skin(w, r0, r1, r2, n, false) : rt_pose_skin_add(sn, w, r0, r1, r2, n, false);
                 }
-            p = sp;
+            p = rt_pose_recentre(sp, wsum, load3(origin));
             n = rt_pose_unit(sn);
         }
         store3(m->positions + 3 * v, p);

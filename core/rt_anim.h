@@ -20,7 +20,9 @@ rt_status rt_anim_sample(const rt_scene *scene, uint32_t animation, uint32_t cha
 /* Apply animation's node channels at time t to scene->nodes, recompose the transforms of the
  * instances below an animated node and pose every deformed mesh (morph targets with the stored
  * weights or the animation's weights channel, then the skin at the posed joints); animation -1
- * poses no node but still poses deformed meshes at the stored TRS and weights. Sets
+ * poses no node but still poses deformed meshes at the stored TRS and weights. A skinned mesh's
+ * instance is placed at its first joint's world translation o (identity linear part) and its
+ * vertices posed relative to o, so a skin far from the origin keeps xform.h's precision. Sets
  * scene->animated when anything moved or was deformed. RT_ERR_INPUT for an index beyond the file's
  * animations, bad channel data (a weights channel's values per key must be the target count), or
  * a pose that gives an instance a singular transform or a joint a non-finite matrix. */
@@ -32,7 +34,8 @@ void rt_anim_time_range(const rt_animation *a, double *t0, double *t1);
 
 /* pose.c: mesh->positions (and normals) from mesh->deform, with the morph weights (deform's
  * num_targets) and, for a skin, its joint matrices as float rows (12 per joint: x y z t of rows
- * 0..2); joint_rows NULL applies the morph targets only. */
-void rt_pose_mesh(rt_mesh *mesh, const float *joint_rows, const float *weights);
+ * 0..2) with origin (3 floats) subtracted from their translations: positions relative to origin
+ * (pose.h's rt_pose_recentre). joint_rows NULL applies the morph targets only. */
+void rt_pose_mesh(rt_mesh *mesh, const float *joint_rows, const float *origin, const float *weights);
 
 #endif

@@ -154,8 +154,8 @@ def check_animrays():
 
 def rays_cpu_vs_embree(scene, extra, tag):
     """`rays SCENE EXTRA` on the roped traversal and on Embree, over rays aimed at the triangles of
-    `triangles SCENE EXTRA`: the same hit (prim, inst) wherever t is not a near tie, t to a relative
-    tolerance, misses alike. For scenes too large for the Python brute force."""
+    `triangles SCENE EXTRA`: the same hit (prim, inst) wherever t is not a near tie, t within
+    rays_vs_triangles' tolerance, misses alike. For scenes too large for the Python brute force."""
     tri_path = os.path.join(work, tag + "_tris.bin")
     run(["triangles", scene, "-o", tri_path] + extra)
     tris = read_tris(tri_path)
@@ -193,7 +193,11 @@ def rays_cpu_vs_embree(scene, extra, tag):
         if math.isinf(a[0]):
             continue
         nhit += 1
-        if abs(a[0] - b[0]) > 1e-5 * max(a[0], b[0]):
+        # rays_vs_triangles' tolerance: Embree's float instance transforms round differently
+        r = rays[i]
+        dl = math.sqrt(sum(x * x for x in r[3:6]))
+        tol = (1e-4 * max(1.0, a[0] * dl) + 1e-6 * (math.sqrt(sum(x * x for x in r[0:3])) + a[0] * dl)) / dl
+        if abs(a[0] - b[0]) > tol:
             fail("%s ray %d: roped t %r, embree t %r" % (tag, i, a[0], b[0]))
         elif a[3:] != b[3:] and abs(a[0] - b[0]) > 1e-7 * a[0]:
             fail("%s ray %d: roped (prim, inst) %r, embree %r at t %r" % (tag, i, a[3:], b[3:], a[0]))

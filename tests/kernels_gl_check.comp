@@ -3,7 +3,8 @@
 // RT_CHECK_MODE 0: numeric.h on pairs (x, y): rt_rcp(x), rt_div(x, y), rt_sqrt(x), rt_rsqrt(x).
 // RT_CHECK_MODE 1: traverse.h on rays (8 floats each): closest hit, any hit, statistics.
 // RT_CHECK_MODE 2: pose.h on vertices (40 floats each: p, n, 2 morph weights, 2 deltas, 2 skin
-//                  weights, 2 joint matrices as 3 rows of 4): the posed position and unit normal.
+//                  weights, 2 joint matrices as 3 rows of 4): the posed position (recentred on an
+//                  origin made of inputs 0, 8, 13) and unit normal.
 // RT_CHECK_N: the number of items (the grid may overhang it).
 #include "core/kernels/traverse.h"
 #include "core/kernels/loop_guard.h"
@@ -43,6 +44,7 @@ void main()
     r2 = make_vec4(RT_IN(36u), RT_IN(37u), RT_IN(38u), RT_IN(39u));
     sp = rt_pose_skin_add(sp, RT_IN(15u), r0, r1, r2, p, true);
     sn = rt_pose_skin_add(sn, RT_IN(15u), r0, r1, r2, n, false);
+    sp = rt_pose_recentre(sp, rt_pose_wsum(RT_IN(14u), RT_IN(15u)), make_vec3(RT_IN(0u), RT_IN(8u), RT_IN(13u)));
     n = rt_pose_unit(sn);
     b_check_out[8u * i] = floatBitsToUint(sp.x);
     b_check_out[8u * i + 1u] = floatBitsToUint(sp.y);

@@ -101,6 +101,8 @@ static void check_pose(void)
             f[k] = rnd_in(k < 6 ? 4.0f : k < 8 || (k >= 14 && k < 16) ? 1.0f : 2.0f);
         if (i % 97u == 0u) /* a zero normal stays zero */
             f[3] = f[4] = f[5] = 0.0f;
+        if (i % 3u == 0u) /* far from the origin: a large recentring origin (input 0) */
+            f[0] += 1e5f;
         memcpy(in + W * i, f, sizeof f);
     }
     char defines[128];
@@ -121,6 +123,7 @@ static void check_pose(void)
             sp = s ? rt_pose_skin_add(sp, f[15], r0, r1, r2, p, true) : rt_pose_skin(f[14], r0, r1, r2, p, true);
             sn = s ? rt_pose_skin_add(sn, f[15], r0, r1, r2, n, false) : rt_pose_skin(f[14], r0, r1, r2, n, false);
         }
+        sp = rt_pose_recentre(sp, rt_pose_wsum(f[14], f[15]), make_vec3(f[0], f[8], f[13]));
         n = rt_pose_unit(sn);
         uint c[6] = {bits(sp.x), bits(sp.y), bits(sp.z), bits(n.x), bits(n.y), bits(n.z)};
         for (int k = 0; k < 6; k++)

@@ -20,9 +20,10 @@
 
 #define PI 3.14159265358979323846
 enum { RINGS = 16, SEGS = 24, NV = (RINGS + 1) * SEGS + 2, NT = RINGS * SEGS * 2 + 2 * SEGS };
-enum { GOOD, BAD_JOINT, BAD_IBM, BAD_WEIGHTS_COUNT, NUM_VARIANTS };
-static const char *const variant_names[] = {"skin_gen.gltf", "skin_bad_joint.gltf", "skin_bad_ibm.gltf",
+enum { GOOD, FAR, BAD_JOINT, BAD_IBM, BAD_WEIGHTS_COUNT, NUM_VARIANTS };
+static const char *const variant_names[] = {"skin_gen.gltf", "skin_far.gltf", "skin_bad_joint.gltf", "skin_bad_ibm.gltf",
                                             "skin_bad_weights_count.gltf"};
+#define FAR_X 100000.0
 
 static uint64_t rng_state = 4242;
 static double rnd(void)
@@ -123,7 +124,7 @@ static void write_gltf(int variant, char *path, size_t cap)
     REQUIRE(f, "cannot write %s", path);
     fprintf(f,
             "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0,2]}],"
-            "\"nodes\":[{\"name\":\"root\",\"children\":[1]},{\"name\":\"bend\",\"translation\":[0,1,0]},"
+            "\"nodes\":[{\"name\":\"root\",\"children\":[1],\"translation\":[%.1f,0,0]},{\"name\":\"bend\",\"translation\":[0,1,0]},"
             "{\"name\":\"tube\",\"mesh\":0,\"skin\":0,\"translation\":[5,0,0]}],"
             "\"skins\":[{\"joints\":[0,1],\"inverseBindMatrices\":6}],"
             "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"JOINTS_0\":2,\"WEIGHTS_0\":3,"
@@ -145,21 +146,24 @@ static void write_gltf(int variant, char *path, size_t cap)
             "{\"bufferView\":8,\"componentType\":5126,\"count\":2,\"type\":\"VEC4\"}],"
             "\"animations\":[{\"name\":\"bend\",\"samplers\":[{\"input\":7,\"output\":8,\"interpolation\":\"LINEAR\"}],"
             "\"channels\":[{\"sampler\":0,\"target\":{\"node\":1,\"path\":\"rotation\"}}]}]}\n",
-            BUF_BYTES, b64, OFF_POS, 12 * NV, OFF_IDX, 12 * NT, OFF_J0, 4 * NV, OFF_W0, 16 * NV, OFF_J1, 4 * NV, OFF_W1,
+            variant == FAR ? FAR_X : 0.0, BUF_BYTES, b64, OFF_POS, 12 * NV, OFF_IDX, 12 * NT, OFF_J0, 4 * NV, OFF_W0, 16 * NV, OFF_J1, 4 * NV, OFF_W1,
             16 * NV, OFF_IBM, OFF_TIME, OFF_ROT, NV, 3 * NT, NV, NV, NV, variant == BAD_WEIGHTS_COUNT ? NV - 1 : NV,
             variant == BAD_IBM ? 1 : 2);
     free(b64);
     REQUIRE(fclose(f) == 0, "cannot write %s", path);
 }
 
-/* Rays from the posed ring centres (rings 1 .. RINGS-1) in random directions: how many miss. */
-static uint32_t misses(const rt_accel *acc, const rt_mesh *m, uint32_t nrays)
+/* Rays from the posed ring centres (rings 1 .. RINGS-1, placed by instance 0) in random
+ * directions: how many miss. */
+static uint32_t misses(const rt_accel *acc, const rt_scene *s, uint32_t nrays)
 {
+    const rt_mesh *m = &s->meshes[0];
+    const double *w = s->instances[0].object_to_world;
     RtKernelData kd = rt_accel_kernel_data(acc);
     uint32_t miss = 0;
     for (uint32_t k = 0; k < nrays; ++k) {
         int ring = 1 + (int)(k % (RINGS - 1));
-        double c[3] = {0, 0, 0};
+        double c[3] = {w[3], w[7], w[11]};
         for (int s = 0; s < SEGS; ++s)
             for (int a = 0; a < 3; ++a)
                 c[a] += m->positions[3 * (ring * SEGS + s) + a] / SEGS;
@@ -172,10 +176,12 @@ static uint32_t misses(const rt_accel *acc, const rt_mesh *m, uint32_t nrays)
     return miss;
 }
 
-static void check_watertight(void)
+/* variant GOOD, or FAR: the root joint 10^5 out along x */
+static void check_watertight(int variant)
 {
     char path[1024];
-    write_gltf(GOOD, path, sizeof path);
+    const double ox = variant == FAR ? FAR_X : 0.0;
+    write_gltf(variant, path, sizeof path);
     rt_scene *s = NULL;
     REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s", rt_last_error());
     REQUIRE(s->num_meshes == 1 && s->meshes[0].deform && s->meshes[0].deform->num_sets == 2,
@@ -194,17 +200,22 @@ static void check_watertight(void)
         CHECK(u.deformed == 1, "at %g: %u meshes deformed", t, u.deformed);
         rt_accel *fresh = NULL;
         REQUIRE(rt_accel_build(s, &d, &fresh) == RT_OK, "build at %g: %s", t, rt_last_error());
-        uint32_t mf = misses(fresh, &s->meshes[0], nrays), mu = misses(upd, &s->meshes[0], nrays);
+        uint32_t mf = misses(fresh, s, nrays), mu = misses(upd, s, nrays);
         CHECK(mf == 0 && mu == 0, "t = %g: %u (fresh build) and %u (updated tree) of %u rays from inside miss", t, mf,
               mu, nrays);
         rt_accel_release(fresh);
     }
-    printf("bent tube: 11 frames x %u rays from inside, fresh and updated trees checked\n", nrays);
-    /* at t = 1 the top centre (0,2,0), all joint 1: T(0,1,0) Rx(90) T(0,-1,0) takes it to (0,1,1);
-     * the tube node's own translation (5,0,0) is ignored, as glTF says for a skinned mesh */
+    printf("bent tube at x = %g: 11 frames x %u rays from inside, fresh and updated trees checked\n", ox, nrays);
+    /* at t = 1 the top centre (0,2,0), all joint 1: T(ox,0,0) T(0,1,0) Rx(90) T(0,-1,0) takes it to
+     * (ox,1,1); the tube node's own translation (5,0,0) is ignored, as glTF says for a skinned mesh.
+     * The instance sits at the root joint (ox,0,0) and the vertices relative to it keep the
+     * precision of their distance from it (world-space floats at 10^5 would be 2^-7 apart) */
+    const double *o2w = s->instances[0].object_to_world;
+    CHECK(o2w[3] == ox && o2w[7] == 0.0 && o2w[11] == 0.0 && o2w[0] == 1.0 && o2w[5] == 1.0 && o2w[10] == 1.0,
+          "the skinned instance at its root joint (%g %g %g)", o2w[3], o2w[7], o2w[11]);
     const float *top = s->meshes[0].positions + 3 * (NV - 1);
-    CHECK(fabs(top[0]) < 1e-6 && fabs(top[1] - 1.0) < 1e-6 && fabs(top[2] - 1.0) < 1e-6, "top centre at t = 1: (%g %g %g)",
-          top[0], top[1], top[2]);
+    CHECK(fabs(top[0]) < 1e-6 && fabs(top[1] - 1.0) < 1e-6 && fabs(top[2] - 1.0) < 1e-6,
+          "top centre at t = 1, relative to the instance: (%.9g %.9g %.9g)", top[0], top[1], top[2]);
     const float *bottom = s->meshes[0].positions + 3 * (NV - 2);
     CHECK(bottom[0] == 0.0f && bottom[1] == 0.0f && bottom[2] == 0.0f, "bottom centre stays at the origin");
     rt_accel_release(upd);
@@ -306,7 +317,8 @@ static void check_bad(void)
 int main(void)
 {
     rt_set_quiet(1);
-    check_watertight();
+    check_watertight(GOOD);
+    check_watertight(FAR);
     check_morph();
     check_bad();
     return rt_test_finish("test_skin");

@@ -2,7 +2,8 @@
  *
  * p_m = p + sum_t w_t d_t (targets in order), then p' = sum over every JOINTS_n/WEIGHTS_n slot
  * of w (J p_m), weights as stored (not renormalised), J a joint matrix world(joint) *
- * inverseBindMatrix that the host composes in double and rounds to float rows (x y z | t). Every
+ * inverseBindMatrix that the host composes in double, moves by -o (the instance origin,
+ * rt_pose_recentre) and rounds to float rows (x y z | t). Every
  * product and sum is an RT_PRECISE local, left to right, so the C loop (core/pose.c) and a GLSL
  * dispatch round the same operations: a posed position is the same bits on both backends.
  * Normals take the blend's linear part and are renormalised (a rigid joint's rotation keeps
@@ -53,6 +54,25 @@ RT_FN vec3 rt_pose_skin_add(vec3 acc, float w, vec4 r0, vec4 r1, vec4 r2, vec3 p
     RT_PRECISE float ay = acc.y + t.y;
     RT_PRECISE float az = acc.z + t.z;
     return make_vec3(ax, ay, az);
+}
+
+/* a + b: a vertex's weight sum, slot by slot in the order of the skin sums */
+RT_FN float rt_pose_wsum(float a, float b)
+{
+    RT_PRECISE float r = a + b;
+    return r;
+}
+
+/* The skinned vertex relative to o, the instance origin the host placed the mesh at (a joint's
+ * world translation): the joint rows came with o subtracted from their translations (in double),
+ * so the sum is sum w (J p) - (sum w) o, and p + (sum w - 1) o restores sum w (J p) - o with the
+ * weights as stored (not renormalised). The product is small where the weights sum to about 1,
+ * so the large terms never meet in float: a mesh far from the origin keeps the precision of its
+ * distance from o (xform.h), not of |o|. */
+RT_FN vec3 rt_pose_recentre(vec3 p, float wsum, vec3 o)
+{
+    RT_PRECISE float e = wsum - 1.0f;
+    return rt_pose_morph(p, e, o);
 }
 
 /* n / |n|; a zero, denormal or non-finite length gives (0 0 0), "no normal" (render_layout.h) */
