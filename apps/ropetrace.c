@@ -4,6 +4,7 @@
 #include "rt_render_cli.h"
 #include "rt_kcheck_cli.h"
 #include "rt_pixel_cli.h"
+#include "backend_gl/rt_glsl_source.h"
 #include <string.h>
 
 static const rt_cmd g_cmds[] = {
@@ -56,7 +57,10 @@ int main(int argc, char **argv)
         return RT_EXIT_OK;
     }
     if (strcmp(name, "--version") == 0) {
-        printf("ropetrace %s (%s)\n", RT_VERSION, RT_GIT_COMMIT);
+        /* the second line lets experiment scripts key cached references on the kernels
+         * without rendering anything */
+        printf("ropetrace %s (%s)\nkernel sources fnv64 %016llx\n", RT_VERSION, RT_GIT_COMMIT,
+               (unsigned long long)rt_glsl_sources_hash());
         return RT_EXIT_OK;
     }
     if (strcmp(name, "help") == 0) {
