@@ -293,7 +293,7 @@ static void path_end(unsigned s, vec3 radiance)
 #define RT_PATH_END(s, radiance) path_end(s, radiance)
 #include "core/kernels/gbuffer.h"
 #include "core/kernels/indirect.h"
-#include "core/kernels/upsample.h"
+#include "core/kernels/retrace.h"
 #include "core/kernels/compose.h"
 
 /* ---------------------------------------------------------------- options */
@@ -316,7 +316,8 @@ void rt_help_pixel(FILE *out)
             "  --spp N               indirect samples per pixel (default 16)\n"
             "  --bounces B           surface interactions after the primary hit (default 2)\n"
             "  --indirect-scale S    1 or 2 (default 2)\n"
-            "  --upsample MODE       scale 2 only: nearest | bilinear | joint-bilateral (default)\n"
+            "  --upsample MODE       scale 2, 4 only: nearest | bilinear | joint-bilateral (default)\n"
+            "                        | retrace\n"
             "  --seed S              random seed (default 0)\n"
             "  --sample K            print only indirect sample K (all are still computed)\n"
             RT_CLI_CAMERA_HELP
@@ -670,6 +671,12 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
         }
         em_close(1);
         im->upsampled[(size_t)y * f->width + x] = rt_upsample_cols_pixel(kd, *f, x, y);
+        if (rt_retrace_needed(kd, *f, x, y)) {
+            em_vec4("interpolated", im->upsampled[(size_t)y * f->width + x]);
+            em_str("retrace", "yes: no low-res sample of the cell agrees with the guide; the value is "
+                   "a full-resolution path trace (paths not logged)");
+            im->upsampled[(size_t)y * f->width + x] = rt_retrace_pixel(kd, *f, x, y);
+        }
     }
     em_vec4("value", im->upsampled[(size_t)y * f->width + x]);
     em_close(0);
@@ -758,9 +765,9 @@ int rt_cmd_pixel(int argc, char **argv)
         size_t full = (size_t)frame.width * frame.height;
         im.gbuf = calloc(full, sizeof *im.gbuf);
         im.lowres = calloc((size_t)frame.lo_width * frame.lo_height, sizeof *im.lowres);
-        im.rows = frame.scale == 2u ? calloc((size_t)frame.width * frame.lo_height, sizeof *im.rows) : NULL;
-        im.upsampled = frame.scale == 2u ? calloc(full, sizeof *im.upsampled) : im.lowres;
-        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale == 2u && !im.rows))
+        im.rows = frame.scale > 1u ? calloc((size_t)frame.width * frame.lo_height, sizeof *im.rows) : NULL;
+        im.upsampled = frame.scale > 1u ? calloc(full, sizeof *im.upsampled) : im.lowres;
+        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale > 1u && !im.rows))
             st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for a %ux%u frame", frame.width,
                          frame.height);
     }

@@ -83,7 +83,7 @@ rt_status rt_cli_read_rgb8(const char *path, uint8_t **rgb, int *width, int *hei
 #endif
 }
 
-const char *const rt_cli_upsample_names[3] = {"nearest", "bilinear", "joint-bilateral"};
+const char *const rt_cli_upsample_names[4] = {"nearest", "bilinear", "joint-bilateral", "retrace"};
 
 static int parse_env(const char *cmd, const char *s, float env[3])
 {
@@ -103,12 +103,12 @@ static int parse_env(const char *cmd, const char *s, float env[3])
 
 static int parse_upsample(const char *cmd, const char *s, uint32_t *mode)
 {
-    for (uint32_t i = 0; i < 3; ++i)
+    for (uint32_t i = 0; i < 4; ++i)
         if (strcmp(s, rt_cli_upsample_names[i]) == 0) {
             *mode = i;
             return 0;
         }
-    return rt_cli_usage(cmd, "--upsample: '%s' is not nearest, bilinear or joint-bilateral", s);
+    return rt_cli_usage(cmd, "--upsample: '%s' is not nearest, bilinear, joint-bilateral or retrace", s);
 }
 
 void rt_cli_frame_args_init(rt_cli_frame_args *a)
@@ -131,7 +131,11 @@ static int frame_option(const char *cmd, rt_cli_frame_args *a, int c, const char
     case RT_OPT_SIZE: bad = rt_cli_parse_size(cmd, arg, &a->width, &a->height); break;
     case RT_OPT_SPP: bad = rt_cli_parse_uint(cmd, "--spp", arg, 1, 1u << 20, &a->spp); break;
     case RT_OPT_BOUNCES: bad = rt_cli_parse_uint(cmd, "--bounces", arg, 0, 64, &a->bounces); break;
-    case RT_OPT_SCALE: bad = rt_cli_parse_uint(cmd, "--indirect-scale", arg, 1, 2, &a->scale); break;
+    case RT_OPT_SCALE:
+        bad = rt_cli_parse_uint(cmd, "--indirect-scale", arg, 1, 4, &a->scale);
+        if (!bad && a->scale == 3)
+            bad = rt_cli_usage(cmd, "--indirect-scale: '%s' is not 1, 2 or 4", arg);
+        break;
     case RT_OPT_SEED: bad = rt_cli_parse_uint(cmd, "--seed", arg, 0, UINT32_MAX, &a->seed); break;
     case RT_OPT_ENV:
         bad = parse_env(cmd, arg, a->env);

@@ -79,7 +79,7 @@ struct rt_render_data;
  * without emitters, or without --nee). */
 rt_status rt_cli_frame_nee(const rt_cli_frame_args *a, const rt_scene *scene, struct rt_render_data *rd,
                            RtFrame *frame);
-extern const char *const rt_cli_upsample_names[3]; /* by RT_UPSAMPLE_* */
+extern const char *const rt_cli_upsample_names[4]; /* by RT_UPSAMPLE_* */
 
 /* diff --json's statistics keys (width, height, mean .. over_20, differing_pixels, worst), with
  * no braces around them: `diff --json` and `render --reference` write the same object. */

@@ -1,5 +1,6 @@
 /* cpu_render.c - runs the passes of render_layout.h in order on the tile pool:
- *   gbuffer (full res) -> indirect (lo res) -> rows, cols (scale 2 only) -> compose (full res).
+ *   gbuffer (full res) -> indirect (lo res) -> rows, cols (scale > 1 only) -> retrace (--upsample
+ *   retrace only, in place on the upsampled image) -> compose (full res).
  * Between passes the next pass's RtRenderData input pointer is aimed at the previous output; the
  * kernels never write memory, the tile callbacks here do. At scale 1 the upsampling passes are
  * skipped and the indirect image is the upsampled image, as render_layout.h prescribes. */
@@ -8,13 +9,13 @@
 #include "rt_progress.h"
 #include "core/kernels/gbuffer.h"
 #include "core/kernels/indirect.h"
-#include "core/kernels/upsample.h"
+#include "core/kernels/retrace.h"
 #include "core/kernels/compose.h"
 #include <stdlib.h>
 #include <time.h>
 #include <unistd.h>
 
-const char *const rt_pass_names[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose"};
+const char *const rt_pass_names[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose", "retrace"};
 
 struct rt_cpu_renderer {
     rt_tile_pool *pool;
@@ -142,7 +143,7 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     memset(out, 0, sizeof *out);
     const uint32_t w = frame->width, h = frame->height;
     const uint32_t lw = frame->lo_width, lh = frame->lo_height, s = frame->scale;
-    if (w == 0 || h == 0 || (s != 1u && s != 2u) || lw == 0 || lh == 0 || (lw - 1u) * s >= w ||
+    if (w == 0 || h == 0 || (s != 1u && s != 2u && s != 4u) || lw == 0 || lh == 0 || (lw - 1u) * s >= w ||
         (lh - 1u) * s >= h || (s == 1u && (lw != w || lh != h)))
         return rt_fail(RT_ERR_INPUT,
                        "cpu renderer: inconsistent frame (%ux%u, scale %u, indirect %ux%u)", w, h, s,
@@ -160,13 +161,13 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     out->gbuf = malloc(full * sizeof *out->gbuf);
     out->lowres = malloc(lo * sizeof *out->lowres);
     out->color = malloc(full * sizeof *out->color);
-    if (s == 2u) {
+    if (s > 1u) {
         out->rows = malloc((size_t)w * lh * sizeof *out->rows);
         out->upsampled = malloc(full * sizeof *out->upsampled);
     } else {
         out->upsampled = out->lowres;
     }
-    if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s == 2u && !out->rows)) {
+    if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s > 1u && !out->rows)) {
         rt_cpu_images_free(out);
         return rt_fail(RT_ERR_RUNTIME, "cpu renderer: out of memory for a %ux%u frame", w, h);
     }
@@ -188,10 +189,14 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     double t0 = now_ms();
     out->pass_ms[RT_PASS_GBUFFER] = run_pass(r, &c, RT_PASS_GBUFFER, w, h, NULL, out->gbuf);
     out->pass_ms[RT_PASS_INDIRECT] = run_pass(r, &c, RT_PASS_INDIRECT, lw, lh, rt_indirect_pixel, out->lowres);
-    if (s == 2u) {
+    if (s > 1u) {
         out->pass_ms[RT_PASS_ROWS] = run_pass(r, &c, RT_PASS_ROWS, w, lh, rt_upsample_rows_pixel, out->rows);
         out->pass_ms[RT_PASS_COLS] = run_pass(r, &c, RT_PASS_COLS, w, h, rt_upsample_cols_pixel, out->upsampled);
     }
+    /* in place: a pixel's re-trace reads only its own upsampled value (and the G-buffer and
+     * low-res image, which no one writes now) */
+    if (s > 1u && frame->upsample == RT_UPSAMPLE_RETRACE)
+        out->pass_ms[RT_PASS_RETRACE] = run_pass(r, &c, RT_PASS_RETRACE, w, h, rt_retrace_pixel, out->upsampled);
     out->pass_ms[RT_PASS_COMPOSE] = run_pass(r, &c, RT_PASS_COMPOSE, w, h, rt_compose_pixel, out->color);
     out->total_ms = now_ms() - t0;
     rt_progress_end(&prog);

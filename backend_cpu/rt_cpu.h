@@ -26,9 +26,11 @@ typedef enum rt_pass {
     RT_PASS_ROWS,
     RT_PASS_COLS,
     RT_PASS_COMPOSE,
+    RT_PASS_RETRACE, /* --upsample retrace, between cols and compose (retrace.h); last, so the
+                      * indices of the others stay what reports print them by */
     RT_PASS_COUNT
 } rt_pass;
-extern const char *const rt_pass_names[RT_PASS_COUNT]; /* "gbuffer", "indirect", "rows", ... */
+extern const char *const rt_pass_names[RT_PASS_COUNT]; /* "gbuffer", "indirect", "rows", ... "retrace" */
 
 /* The images of one frame, owned by the caller after rt_cpu_render (rt_cpu_images_free). */
 typedef struct rt_cpu_images {
@@ -36,7 +38,8 @@ typedef struct rt_cpu_images {
     RtGBufferTexel *gbuf; /* width x height */
     vec4 *lowres;         /* lo_width x lo_height: demodulated indirect radiance */
     vec4 *rows;           /* width x lo_height; NULL at scale 1 */
-    vec4 *upsampled;      /* width x height; the same memory as lowres at scale 1 */
+    vec4 *upsampled;      /* width x height (after the re-trace pass, if any); the same memory as
+                           * lowres at scale 1 */
     vec4 *color;          /* width x height: linear radiance */
     double pass_ms[RT_PASS_COUNT]; /* wall time of each pass; 0 for a skipped pass */
     double total_ms;
@@ -51,7 +54,7 @@ uint32_t rt_cpu_tile_size(const rt_cpu_renderer *r);
 
 /* Render one frame. kd: the geometry (rt_accel_kernel_data) with kd->render pointing at the
  * scene's materials and textures (rt_render_data.h); its image pointers are not read, the
- * renderer sets its own. frame: from rt_frame.h (width, height, lo_*, scale 1 or 2, ...). */
+ * renderer sets its own. frame: from rt_frame.h (width, height, lo_*, scale 1, 2 or 4, ...). */
 rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
                         rt_cpu_images *out);
 void rt_cpu_images_free(rt_cpu_images *img);

@@ -50,9 +50,9 @@ rt_status rt_frame_make(const rt_scene *scene, const rt_frame_options *opt, RtFr
         return rt_fail(RT_ERR_INPUT, "%s: spp must be at least 1", src);
     if (opt->bounces > RT_FRAME_MAX_BOUNCES)
         return rt_fail(RT_ERR_INPUT, "%s: bounces %u over the limit %u", src, opt->bounces, RT_FRAME_MAX_BOUNCES);
-    if (opt->scale != 1 && opt->scale != 2)
-        return rt_fail(RT_ERR_INPUT, "%s: indirect scale %u must be 1 or 2", src, opt->scale);
-    if (opt->upsample > RT_UPSAMPLE_JOINT_BILATERAL)
+    if (opt->scale != 1 && opt->scale != 2 && opt->scale != 4)
+        return rt_fail(RT_ERR_INPUT, "%s: indirect scale %u must be 1, 2 or 4", src, opt->scale);
+    if (opt->upsample > RT_UPSAMPLE_RETRACE)
         return rt_fail(RT_ERR_INPUT, "%s: unknown upsampling mode %u", src, opt->upsample);
     if (!(opt->sigma_spatial > 0.0f) || !(opt->sigma_depth > 0.0f) || !(opt->sigma_normal >= 0.0f) ||
         !isfinite(opt->sigma_spatial) || !isfinite(opt->sigma_depth) || !(opt->sigma_normal <= 1024.0f))

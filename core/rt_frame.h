@@ -32,7 +32,7 @@ typedef struct rt_frame_options {
     uint32_t width, height;
     uint32_t spp;        /* >= 1 */
     uint32_t bounces;    /* 0 .. RT_FRAME_MAX_BOUNCES: surface interactions after the primary hit */
-    uint32_t scale;      /* 1 or 2 */
+    uint32_t scale;      /* 1, 2 or 4 */
     uint32_t upsample;   /* RT_UPSAMPLE_* */
     uint32_t seed;
     float sigma_spatial; /* > 0, full-res pixels */

@@ -110,32 +110,10 @@ reference() {
     echo "$file"
 }
 
-k=0
-for scene in $scenes; do
-    name=$(echo "$scene" | sed "s|^$shared/||")
-    ref=$(reference "$scene")
-    ref_ms=$(ms "$ref.json")
-    for n in $ns; do
-        for s in $seeds; do
-            echo "goal11: $name N=$n seed $s" >&2
-            for cfg in full accel; do
-                if [ "$cfg" = full ]; then
-                    opts="--indirect-scale 1 --spp $n"
-                else
-                    opts="--indirect-scale 2 --spp $((4 * n)) $extra"
-                fi
-                k=$((k + 1))
-                "$exe" render "$scene" $common $opts --seed "$s" --stats "$tmp/s.json" \
-                    -o "$tmp/i.exr" >/dev/null
-                "$exe" diff "$ref.exr" "$tmp/i.exr" --json >"$tmp/d_$k.json"
-                printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$n" "$s" "$cfg" "$(ms "$tmp/s.json")" \
-                    "$ref_ms" "$tmp/d_$k.json" >>"$rows"
-            done
-        done
-    done
-done
-
-/usr/bin/python3 - "$rows" "$size" "$bounces" "$env" "$ref_spp" "$ref_seed" "$seeds" "$khash" \
+# table: the markdown table of the rows so far, into $out (rewritten after every scene, so an
+# interrupted run leaves the scenes it finished)
+table() {
+    /usr/bin/python3 - "$rows" "$size" "$bounces" "$env" "$ref_spp" "$ref_seed" "$seeds" "$khash" \
     "$threads" "$extra" "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores" \
     "$("$exe" --version | head -n 1 | cut -d' ' -f2-)" >"$tmp/table.md" <<'PY'
 import json, math, statistics, sys, time
@@ -205,6 +183,34 @@ for name, m in noise.items():
     txt = "%.1f dB" % (10 * math.log10(100.0 ** 2 / est)) if est > 0 else "(below the seeds' spread)"
     print("| %s | %s | %.0f |" % (name, txt, ref_ms[name]))
 PY
-# only a finished table reaches $out
-cp "$tmp/table.md" "$out.tmp.$$" && mv "$out.tmp.$$" "$out"
+
+    cp "$tmp/table.md" "$out.tmp.$$" && mv "$out.tmp.$$" "$out"
+}
+
+k=0
+for scene in $scenes; do
+    name=$(echo "$scene" | sed "s|^$shared/||")
+    ref=$(reference "$scene")
+    ref_ms=$(ms "$ref.json")
+    for n in $ns; do
+        for s in $seeds; do
+            echo "goal11: $name N=$n seed $s" >&2
+            for cfg in full accel; do
+                if [ "$cfg" = full ]; then
+                    opts="--indirect-scale 1 --spp $n"
+                else
+                    opts="--indirect-scale 2 --spp $((4 * n)) $extra"
+                fi
+                k=$((k + 1))
+                "$exe" render "$scene" $common $opts --seed "$s" --stats "$tmp/s.json" \
+                    -o "$tmp/i.exr" >/dev/null
+                "$exe" diff "$ref.exr" "$tmp/i.exr" --json >"$tmp/d_$k.json"
+                printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$n" "$s" "$cfg" "$(ms "$tmp/s.json")" \
+                    "$ref_ms" "$tmp/d_$k.json" >>"$rows"
+            done
+        done
+    done
+    table
+done
+
 echo "wrote $out" >&2

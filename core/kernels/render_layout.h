@@ -90,7 +90,7 @@ RT_STRUCT_BEGIN(RtFrame)
     uint seed;
     uint spp;
     uint bounces;
-    uint scale;           /* 1 or 2: indirect resolution divisor per axis */
+    uint scale;           /* 1, 2 or 4: indirect resolution divisor per axis */
     uint flags;           /* RT_FRAME_* */
     float sigma_spatial;  /* joint bilateral: s of f(x) = exp(-(2x/s)^2), full-res pixels */
     float sigma_depth;    /* range term, relative depth */
@@ -111,6 +111,7 @@ RT_STRUCT_END(RtFrame)
 #define RT_UPSAMPLE_NEAREST 0u
 #define RT_UPSAMPLE_BILINEAR 1u
 #define RT_UPSAMPLE_JOINT_BILATERAL 2u
+#define RT_UPSAMPLE_RETRACE 3u /* joint-bilateral + the re-trace pass (upsample.h) */
 
 /* One full-resolution G-buffer sample. A miss has inst = prim = RT_INVALID_ID, depth = +inf,
  * emission = the environment, every other field 0. depth is the camera ray's t (view-space

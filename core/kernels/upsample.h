@@ -30,11 +30,32 @@
  *                    equal depths: it cannot be meant. Ours is 1 on a smooth surface and falls
  *                    off across a depth discontinuity (relative depth, so the tolerance scales
  *                    with distance like the depth step between neighbouring pixels does) and
- *                    across a crease (normals). */
+ *                    across a crease (normals).
+ * Those three are interpolators. One mode adds a re-trace pass after them (a filter of the
+ * upsampled image, no longer the identity where it acts):
+ *   retrace          joint-bilateral, then every full-res pixel whose guide disagrees with all
+ *                    low-res samples of its cell (the up to 2x2 samples X_i <= x < X_i + scale
+ *                    around it, per axis; rt_retrace_needed) is path traced again at full
+ *                    resolution with spp / scale^2 paths (at least 1: the path count per full-res
+ *                    pixel the low-res pass spent) and that estimate replaces the upsampled one.
+ *                    "Disagrees": the largest range weight g(p, q) over the valid samples is
+ *                    below RT_RETRACE_MIN_RANGE, or no sample of the cell of the pixel's
+ *                    class (rt_retrace_class: glossy, albedo channels demodulation cannot undo)
+ *                    is valid, or the pixel is glossy (a sharp reflection, which no nearby
+ *                    sample stands for); in the rows and columns passes a sample of another
+ *                    class gets no weight. Those are the
+ *                    pixels joint-bilateral can only fill from another surface (an edge, a thin
+ *                    object, a crease), where its bias does not fall with more samples. The
+ *                    re-traced paths use pixel index y * width + x and seed f.seed ^
+ *                    RT_RETRACE_SEED_XOR, so they do not repeat a low-res pixel's random numbers.
+ *                    A pixel on a valid sample's own position is never re-traced. The pass is in
+ *                    retrace.h (it needs the path tracer; the interpolators do not). */
 #ifndef RT_KERNELS_UPSAMPLE_H
 #define RT_KERNELS_UPSAMPLE_H
 #include "render_layout.h"
 #include "mathx.h"
+#include "demod.h"
+
 
 RT_FN bool rt_gbuf_is_hit(RtGBufferTexel g) { return g.inst != RT_INVALID_ID; }
 
@@ -58,12 +79,34 @@ RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
     return g;
 }
 
+/* retrace: which pixels' demodulated indirect values may stand for each other (the rows and
+ * columns passes give a sample of another class no weight; rt_retrace_needed counts only samples
+ * of the target's class). Bit 0, glossy: the GGX lobe (taken with probability metallic,
+ * material.h) is narrow, roughness below 0.4 (alpha below 0.16) and taken at least every fourth
+ * path: the indirect light is mostly a sharp reflection, which changes with the view and the
+ * normal faster than one sample per scale x scale block follows. Bits 1-3, per channel: an
+ * albedo below RT_DEMOD_MIN, where demodulation (demod.h) cannot undo the albedo (a texel of 0
+ * leaves that channel's demodulated value 0, not the light arriving). */
+RT_FN uint rt_retrace_class(RtGBufferTexel g)
+{
+    uint c = g.metallic > 0.25f && g.roughness < 0.4f ? 1u : 0u;
+    if (g.albedo[0] < RT_DEMOD_MIN)
+        c = c | 2u;
+    if (g.albedo[1] < RT_DEMOD_MIN)
+        c = c | 4u;
+    if (g.albedo[2] < RT_DEMOD_MIN)
+        c = c | 8u;
+    return c;
+}
+
 RT_FN float rt_upsample_weight(RtFrame f, RtGBufferTexel p, RtGBufferTexel q, uint d)
 {
     RT_PRECISE float w = 0.0f;
+    if (f.upsample == RT_UPSAMPLE_RETRACE && rt_retrace_class(p) != rt_retrace_class(q))
+        return w;
     if (f.upsample == RT_UPSAMPLE_BILINEAR && d < f.scale)
         w = rt_uint_to_float(f.scale - d);
-    if (f.upsample == RT_UPSAMPLE_JOINT_BILATERAL && d <= f.radius)
+    if ((f.upsample == RT_UPSAMPLE_JOINT_BILATERAL || f.upsample == RT_UPSAMPLE_RETRACE) && d <= f.radius)
         w = rt_upsample_spatial(f, d) * rt_upsample_range(f, p, q);
     return w;
 }
