@@ -2,6 +2,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "rt_gl_render.h"
 #include "gl_internal.h"
+#include "core/kernels/retrace.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,13 +42,14 @@ _Static_assert(sizeof(consts) == 176, "RtConstsBuf");
 
 static const char *const g_pass_entry[RT_PASS_COUNT] = {
     "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
-    "shaders/upsample_cols.comp", "shaders/compose.comp"};
-static const char *const g_pass_name[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose"};
+    "shaders/upsample_cols.comp", "shaders/compose.comp", "shaders/retrace.comp"};
+static const char *const g_pass_name[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose",
+                                                       "retrace"};
 
 struct rt_gl_renderer {
     rt_gl *gl;
     uint32_t tile;
-    rt_gl_program *prog[RT_PASS_COUNT];
+    rt_gl_program *prog[RT_PASS_COUNT]; /* prog[RT_PASS_RETRACE]: made for the first retrace frame */
     rt_gl_buffer buf[BUF_COUNT];
     int layouts_checked;
     uint64_t scene_bytes;
@@ -57,6 +59,7 @@ struct rt_gl_renderer {
     GLint sample_range;       /* indirect.comp's "uvec2 rt_sample_range" */
     rt_gl_program *prog_nee;  /* indirect.comp with RT_INDIRECT_NEE 1, made for the first NEE frame */
     GLint sample_range_nee;
+    GLint sample_range_retrace;
     uint32_t spp_per_dispatch; /* 0: all paths in one dispatch; shrinks when the loop guard trips */
     int spp_fixed;             /* set by RT_GL_SPP_PER_DISPATCH: never changed */
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
@@ -88,6 +91,8 @@ rt_status rt_gl_renderer_create(rt_gl *gl, uint32_t tile, rt_gl_renderer **out)
     r->tile = tile ? tile : RT_GL_RENDER_DEFAULT_TILE;
     rt_status st = RT_OK;
     for (int p = 0; p < RT_PASS_COUNT && st == RT_OK; ++p) {
+        if (p == RT_PASS_RETRACE) /* a second path tracer: compiled only when a frame needs it */
+            continue;
         st = rt_gl_program_create(gl, g_pass_entry[p], p == RT_PASS_INDIRECT ? "#define RT_INDIRECT_NEE 0\n" : NULL,
                                   &r->prog[p]);
         int n = 0;
@@ -261,17 +266,15 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     return st;
 }
 
-/* The indirect pass as sample ranges of at most spp_per_dispatch paths: every range is a whole
- * tiled dispatch that continues the running sums of the one before (indirect.h's
- * rt_indirect_chunk), so the image is the same for every split. */
-static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
+/* A path-tracing pass (indirect, retrace) over a w x h grid as sample ranges of at most
+ * spp_per_dispatch paths: every range is a whole tiled dispatch that continues the running sums
+ * of the one before (indirect.h's rt_indirect_chunk), so the image is the same for every split. */
+static rt_status run_paths(rt_gl_renderer *r, rt_pass pass, rt_gl_program *prog, GLint range, uint32_t w,
+                           uint32_t h, uint32_t spp)
 {
-    const int nee = (f->flags & RT_FRAME_NEE) != 0u;
-    rt_gl_program *prog = nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT];
-    const GLint range = nee ? r->sample_range_nee : r->sample_range;
-    const uint32_t spp = f->spp, chunk = r->spp_per_dispatch ? r->spp_per_dispatch : spp;
-    rt_gl_dispatch d = pass_grid(r, f->lo_width, f->lo_height);
-    rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[RT_PASS_INDIRECT]);
+    const uint32_t chunk = r->spp_per_dispatch ? r->spp_per_dispatch : spp;
+    rt_gl_dispatch d = pass_grid(r, w, h);
+    rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[pass]);
     uint32_t s0 = 0;
     do { /* at least once: the last range writes the mean (or 0 paths, 0) */
         const uint32_t s1 = spp - s0 < chunk ? spp : s0 + chunk;
@@ -285,6 +288,13 @@ static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
     return st;
 }
 
+static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
+{
+    const int nee = (f->flags & RT_FRAME_NEE) != 0u;
+    return run_paths(r, RT_PASS_INDIRECT, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT],
+                     nee ? r->sample_range_nee : r->sample_range, f->lo_width, f->lo_height, f->spp);
+}
+
 /* One attempt at the passes of a frame; *cut: the loop guard tripped (the images are wrong). */
 static rt_status run_frame(rt_gl_renderer *r, const RtFrame *f, int *cut)
 {
@@ -294,10 +304,13 @@ static rt_status run_frame(rt_gl_renderer *r, const RtFrame *f, int *cut)
         st = run_pass(r, RT_PASS_GBUFFER, f->width, f->height);
     if (st == RT_OK)
         st = run_indirect(r, f);
-    if (st == RT_OK && f->scale == 2u)
+    if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_ROWS, f->width, f->lo_height);
-    if (st == RT_OK && f->scale == 2u)
+    if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_COLS, f->width, f->height);
+    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE)
+        st = run_paths(r, RT_PASS_RETRACE, r->prog[RT_PASS_RETRACE], r->sample_range_retrace, f->width,
+                       f->height, rt_retrace_frame(*f).spp);
     if (st == RT_OK)
         st = run_pass(r, RT_PASS_COMPOSE, f->width, f->height);
     if (st == RT_OK)
@@ -321,7 +334,7 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     const uint32_t w = frame->width, h = frame->height;
     const uint32_t lw = frame->lo_width, lh = frame->lo_height, s = frame->scale;
     /* the same consistency rule as the CPU backend */
-    if (w == 0 || h == 0 || (s != 1u && s != 2u) || lw == 0 || lh == 0 || (lw - 1u) * s >= w ||
+    if (w == 0 || h == 0 || (s != 1u && s != 2u && s != 4u) || lw == 0 || lh == 0 || (lw - 1u) * s >= w ||
         (lh - 1u) * s >= h || (s == 1u && (lw != w || lh != h)))
         return rt_fail(RT_ERR_INPUT, "GL renderer: inconsistent frame (%ux%u, scale %u, indirect %ux%u)", w, h,
                        s, lw, lh);
@@ -344,6 +357,23 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
             return st;
         }
     }
+    if (s > 1u && frame->upsample == RT_UPSAMPLE_RETRACE && !r->prog[RT_PASS_RETRACE]) {
+        /* with the light samples compiled in: its paths are the indirect pass's, --nee or not */
+        int n = 0;
+        st = rt_gl_program_create(r->gl, g_pass_entry[RT_PASS_RETRACE], "#define RT_INDIRECT_NEE 1\n",
+                                  &r->prog[RT_PASS_RETRACE]);
+        if (st == RT_OK)
+            st = rt_gl_layout_check(r->prog[RT_PASS_RETRACE], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
+        if (st == RT_OK && (r->sample_range_retrace = rt_glt.GetUniformLocation(r->prog[RT_PASS_RETRACE]->id,
+                                                                                 "rt_sample_range")) < 0)
+            st = rt_fail(RT_ERR_RUNTIME, "GL renderer: shaders/retrace.comp has no uniform rt_sample_range");
+        r->layouts_checked += n;
+        if (st != RT_OK) {
+            rt_gl_program_release(r->prog[RT_PASS_RETRACE]);
+            r->prog[RT_PASS_RETRACE] = NULL;
+            return st;
+        }
+    }
     st = make_images(r, frame);
     if (st != RT_OK)
         return st;
@@ -363,7 +393,8 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
             rt_gl_buffer_bind(r->gl, &r->buf[b], (uint32_t)b);
 
     /* A driver that cuts loops short (loop_guard.h) gets fewer paths per dispatch until the frame
-     * is whole; the split is kept for later frames. Only the indirect pass can be split. */
+     * is whole; the split is kept for later frames. Only the path-tracing passes (indirect,
+     * retrace) can be split. */
     rt_gl_pass_time times[RT_GL_MAX_PASSES];
     int nt = 0, cut = 1;
     while (st == RT_OK && cut) {
@@ -408,9 +439,9 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     st = download(r, BUF_GBUF, 0, (void **)&out->gbuf, full * sizeof(RtGBufferTexel));
     if (st == RT_OK)
         st = download(r, BUF_IMAGES, (uint64_t)r->bases.lowres * v4, (void **)&out->lowres, lo * v4);
-    if (st == RT_OK && s == 2u)
+    if (st == RT_OK && s > 1u)
         st = download(r, BUF_IMAGES, (uint64_t)r->bases.rows * v4, (void **)&out->rows, (uint64_t)w * lh * v4);
-    if (st == RT_OK && s == 2u)
+    if (st == RT_OK && s > 1u)
         st = download(r, BUF_IMAGES, (uint64_t)r->bases.upsampled * v4, (void **)&out->upsampled, full * v4);
     if (st == RT_OK && s == 1u)
         out->upsampled = out->lowres;

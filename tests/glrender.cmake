@@ -19,6 +19,12 @@ if(TEST test_gl_render)
   add_test(NAME gl_render_nee_s2 COMMAND test_gl_render --nee builtin:cornell 160x90 4 2
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(gl_render_nee gl_render_nee_s2 PROPERTIES ENVIRONMENT "${RT_GL_TEST_ENV}" TIMEOUT 180)
+  # --upsample retrace (core/kernels/retrace.h): the re-trace pass's image too, its paths split
+  # into one-path dispatches like the indirect pass's (a glossy scene with edges)
+  add_test(NAME gl_render_retrace COMMAND test_gl_render --tile 32 --upsample retrace
+           damaged_helmet/DamagedHelmet.glb 64x36 8 2 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(gl_render_retrace PROPERTIES
+                       ENVIRONMENT "${RT_GL_TEST_ENV};RT_GL_SPP_PER_DISPATCH=1" TIMEOUT 180)
   # Where users work: 32 and 64 spp, both scales, the large instanced scenes, every pass several
   # dispatches (small tiles), paths split over dispatches at an odd size; and the loop guard seen
   # to trip with all 64 paths in one dispatch (llvmpipe's budget, core/kernels/loop_guard.h).

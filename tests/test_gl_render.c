@@ -1,10 +1,11 @@
 /* test_gl_render - the GL renderer against the CPU reference, same scene, seed and frame.
  *
- * Arguments: [--tile N] [--nee] scenes (paths relative to RT_SHARED_DIR/scenes, or builtin:NAME), then
+ * Arguments: [--tile N] [--nee] [--upsample retrace] scenes (paths relative to RT_SHARED_DIR/scenes, or builtin:NAME), then
  * optionally WxH SPP SCALE; no arguments: builtin:cornell at 160x90, 4 spp, scales 2 and 1.
  * --tile (default the renderer's 512) is the side of one dispatch: a small one makes every pass
  * several dispatches. --nee renders with next-event estimation (core/kernels/light.h; every scene
- * named must have emitters). RT_GL_SPP_PER_DISPATCH (read by the renderer) splits the indirect pass's paths.
+ * named must have emitters). --upsample retrace: the re-trace pass (core/kernels/retrace.h) after
+ * the interpolation, its image (the upsampled one) compared too. RT_GL_SPP_PER_DISPATCH (read by the renderer) splits the indirect pass's paths.
  * Per scene:
  *   primary   the G-buffer's (inst, prim) and t (depth) bit-identical for >= 99.99 % of the
  *             pixels; every other pixel is listed with both answers;
@@ -28,6 +29,7 @@
 #include "core/rt_frame.h"
 #include "core/kernels/camera.h"
 #include "core/kernels/compose.h"
+#include "core/kernels/retrace.h"
 #include "io/rt_io.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,6 +40,7 @@ static rt_gl *g_gl;
 static rt_gl_renderer *g_r;
 static rt_cpu_renderer *g_cpu;
 static int g_nee;
+static int g_retrace; /* --upsample retrace */
 
 typedef struct img_stats {
     double mean_pct; /* mean |delta| over channels, % of 255 */
@@ -154,6 +157,8 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
         snprintf(tag, sizeof tag, "%s_s%u", arg + 8, scale);
     if (g_nee)
         strncat(tag, "_nee", sizeof tag - strlen(tag) - 1);
+    if (g_retrace)
+        strncat(tag, "_retrace", sizeof tag - strlen(tag) - 1);
 
     rt_scene *scene = NULL;
     rt_accel *accel = NULL;
@@ -177,6 +182,8 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     fo.spp = spp;
     fo.bounces = 2;
     fo.scale = scale;
+    if (g_retrace)
+        fo.upsample = RT_UPSAMPLE_RETRACE;
     fo.seed = 0;
     if (strncmp(arg, "builtin:", 8)) { /* glTF scenes bring no light of their own beyond emitters */
         fo.env_set = 1;
@@ -269,11 +276,21 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     const size_t lo = (size_t)frame.lo_width * frame.lo_height;
     size_t bad = image_diffs(tag, "G-buffer", cpu.gbuf, gl.gbuf, n, sizeof(RtGBufferTexel) / 4, w);
     bad += image_diffs(tag, "indirect", cpu.lowres, gl.lowres, lo, 4, frame.lo_width);
-    if (scale == 2u) {
+    if (scale > 1u) {
         bad += image_diffs(tag, "upsample rows", cpu.rows, gl.rows, (size_t)w * frame.lo_height, 4, w);
         bad += image_diffs(tag, "upsample cols", cpu.upsampled, gl.upsampled, n, 4, w);
     }
     bad += image_diffs(tag, "colour", cpu.color, gl.color, n, 4, w);
+    if (g_retrace) { /* the re-trace pass ran on some pixels, or the comparison shows nothing new */
+        view.gbuf = cpu.gbuf;
+        view.lowres = cpu.lowres;
+        size_t retraced = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x)
+                retraced += rt_retrace_needed(&kd, frame, x, y);
+        printf("gl-render: %s: %zu of %zu pixels re-traced\n", tag, retraced, n);
+        CHECK(retraced > 0, "%s: no pixel re-traced", tag);
+    }
     const int ok = prim_pct >= 99.99 && nodes_pct >= 99.99 && hit_same == n && bad == 0;
     if (!ok)
         write_failure(tag, a8, b8, w, h);
@@ -307,6 +324,11 @@ int main(int argc, char **argv)
         g_nee = 1;
         ++argv;
         --argc;
+    }
+    if (argc >= 3 && !strcmp(argv[1], "--upsample") && !strcmp(argv[2], "retrace")) {
+        g_retrace = 1;
+        argv += 2;
+        argc -= 2;
     }
     REQUIRE(rt_gl_renderer_create(g_gl, tile, &g_r) == RT_OK, "%s", rt_last_error());
     CHECK(rt_gl_renderer_layouts_checked(g_r) >= 5, "layout check compared only %d structs",
