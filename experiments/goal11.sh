@@ -38,7 +38,9 @@ and an estimate of each reference's own noise (below the table).
   -- OPTIONS     extra render options for the accelerated renders only (e.g. --upsample MODE)
 environment: RT_SIZE (320x180) RT_BOUNCES (2) RT_ENV (1,1,1) RT_NS ("4 16") RT_SEEDS
   ("1 2 3 4 5") RT_REF_SPP (1024) RT_REF_SEED (1000) RT_THREADS (all cores) RT_SCENES
-  (space-separated scene paths)
+  (space-separated scene paths) RT_ACCEL (';'-separated option sets: one accelerated
+  configuration each, all measured against the same full-resolution runs; replaces -- OPTIONS;
+  e.g. RT_ACCEL="--upsample joint-bilateral;--upsample retrace")
 EOF
 }
 
@@ -62,6 +64,7 @@ while [ $# -gt 0 ]; do
 done
 # options with spaces are not supported: render's options have none
 extra="$*"
+variants=${RT_ACCEL:-$extra}
 . "$here/common.sh"
 exe=$(rt_exp_binary goal11.sh "$build")
 if [ "$quick" = 1 ]; then
@@ -114,7 +117,7 @@ reference() {
 # interrupted run leaves the scenes it finished)
 table() {
     /usr/bin/python3 - "$rows" "$size" "$bounces" "$env" "$ref_spp" "$ref_seed" "$seeds" "$khash" \
-    "$threads" "$extra" "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores" \
+    "$threads" "$variants" "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores" \
     "$("$exe" --version | head -n 1 | cut -d' ' -f2-)" >"$tmp/table.md" <<'PY'
 import json, math, statistics, sys, time
 (rows, size, bounces, env, ref_spp, ref_seed, seeds, khash, threads, extra, machine,
@@ -132,8 +135,9 @@ for line in open(rows):
 med = statistics.median
 print("# Issue 11's goal: accelerated default vs full resolution against a converged reference")
 print()
-print("CPU backend, %s, --bounces %s, --env %s, %s threads; accel N = `--indirect-scale 2 --spp 4N%s`,"
-      % (size, bounces, env, threads, (" " + extra) if extra else ""))
+labels = extra.split(";")
+print("CPU backend, %s, --bounces %s, --env %s, %s threads; accel N = `--indirect-scale 2 --spp 4N`"
+      " plus the options in the table's second column (none: the defaults)," % (size, bounces, env, threads))
 print("full N = `--indirect-scale 1 --spp N`; seeds %s; reference `--indirect-scale 1 --spp %s"
       " --seed %s` (kernels fnv64 %s)." % (", ".join(seeds.split()), ref_spp, ref_seed, khash))
 print("PSNR of 8-bit sRGB from `ropetrace diff --json` against the reference, min..max over the seeds;")
@@ -142,26 +146,32 @@ print("over 20 % = pixels with a channel off by more than 20 % of 255 (median ov
 print("Machine: %s (shared with other jobs); ropetrace %s; %s." % (
     machine, version, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())))
 print()
-print("| scene | N | accel PSNR | full PSNR | margin dB | accel ms | full ms | ms ratio | accel >20 % | full >20 % | (a) | (b) | (c) |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|:-:|:-:|")
+print("| scene | accel options | N | accel PSNR | full PSNR | margin dB | accel ms | full ms | ms ratio | accel >20 % | full >20 % | (a) | (b) | (c) |")
+print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|:-:|:-:|:-:|")
 ok = {"a": 0, "b": 0, "c": 0}
 total = 0
 noise = {}
 for (name, n), c in runs.items():
-    a, f = c["accel"], c["full"]
-    pa, pf = [r[1] for r in a], [r[1] for r in f]
-    ta, tf = med(r[0] for r in a), med(r[0] for r in f)
-    oa, of = med(r[3] for r in a), med(r[3] for r in f)
-    margin = min(pa) - max(pf)
-    checks = (margin >= 0, ta <= tf, oa <= of)
-    for k, v in zip("abc", checks):
-        ok[k] += v
-    total += 1
+    f = c["full"]
+    pf = [r[1] for r in f]
+    tf, of = med(r[0] for r in f), med(r[3] for r in f)
     # full N is unbiased: mse = var/N + var/ref_spp, so two N give var (below)
     noise.setdefault(name, {})[n] = statistics.fmean(r[2] ** 2 for r in f)
-    print("| %s | %d | %.2f..%.2f | %.2f..%.2f | %+.2f | %.0f | %.0f | %.2f | %g | %g | %s | %s | %s |" % (
-        name, n, min(pa), max(pa), min(pf), max(pf), margin, ta, tf, ta / tf, oa, of,
-        *("yes" if v else "**no**" for v in checks)))
+    for i, label in enumerate(labels, 1):
+        a = c.get("accel%d" % i)
+        if not a:
+            continue
+        pa = [r[1] for r in a]
+        ta, oa = med(r[0] for r in a), med(r[3] for r in a)
+        margin = min(pa) - max(pf)
+        checks = (margin >= 0, ta <= tf, oa <= of)
+        for k, v in zip("abc", checks):
+            ok[k] += v
+        total += 1
+        print("| %s | %s | %d | %.2f..%.2f | %.2f..%.2f | %+.2f | %.0f | %.0f | %.2f | %g | %g | %s | %s | %s |" % (
+            name, ("`%s`" % label.strip()) if label.strip() else "(defaults)", n, min(pa), max(pa),
+            min(pf), max(pf), margin, ta, tf, ta / tf, oa, of,
+            *("yes" if v else "**no**" for v in checks)))
 print()
 print("Rows meeting (a): %d/%d, (b): %d/%d, (c): %d/%d." % (ok["a"], total, ok["b"], total, ok["c"], total))
 print()
@@ -195,12 +205,16 @@ for scene in $scenes; do
     for n in $ns; do
         for s in $seeds; do
             echo "goal11: $name N=$n seed $s" >&2
-            for cfg in full accel; do
-                if [ "$cfg" = full ]; then
-                    opts="--indirect-scale 1 --spp $n"
+            v=0
+            printf '%s\n' "$variants" | tr ';' '\n' >"$tmp/variants"
+            # full first, then each accelerated configuration (v = its line in $tmp/variants)
+            while [ "$v" -le "$(wc -l <"$tmp/variants")" ]; do
+                if [ "$v" = 0 ]; then
+                    cfg=full opts="--indirect-scale 1 --spp $n"
                 else
-                    opts="--indirect-scale 2 --spp $((4 * n)) $extra"
+                    cfg=accel$v opts="--indirect-scale 2 --spp $((4 * n)) $(sed -n "${v}p" "$tmp/variants")"
                 fi
+                v=$((v + 1))
                 k=$((k + 1))
                 "$exe" render "$scene" $common $opts --seed "$s" --stats "$tmp/s.json" \
                     -o "$tmp/i.exr" >/dev/null

@@ -35,6 +35,8 @@ RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
             RtGBufferTexel q = RT_GBUF(kg, ly * f.scale * f.width + lx * f.scale);
             if (!(s.w > 0.0f) || !rt_gbuf_is_hit(q) || rt_retrace_class(q) != cls)
                 continue;
+            if (!rt_retrace_on_plane(p, q))
+                continue;
             any = true;
             best = rt_maxf(best, rt_upsample_range(f, p, q));
         }

@@ -99,6 +99,23 @@ RT_FN uint rt_retrace_class(RtGBufferTexel g)
     return c;
 }
 
+/* retrace (rt_retrace_needed): whether p lies on q's tangent plane, within RT_RETRACE_PLANE of p's depth. The range
+ * term's relative depth tolerance (10 %) is far wider than the depth steps of small detail seen
+ * from afar (a window recess, a step between two instances); the plane distance is 0 for any
+ * two points of one flat surface, however oblique. */
+#define RT_RETRACE_PLANE 0.002f
+RT_FN bool rt_retrace_on_plane(RtGBufferTexel p, RtGBufferTexel q)
+{
+    RT_PRECISE float dx = p.pos[0] - q.pos[0];
+    RT_PRECISE float dy = p.pos[1] - q.pos[1];
+    RT_PRECISE float dz = p.pos[2] - q.pos[2];
+    RT_PRECISE float a = q.ng[0] * dx;
+    RT_PRECISE float b = a + q.ng[1] * dy;
+    RT_PRECISE float pd = b + q.ng[2] * dz;
+    RT_PRECISE float tol = RT_RETRACE_PLANE * p.depth;
+    return rt_absf(pd) <= tol;
+}
+
 RT_FN float rt_upsample_weight(RtFrame f, RtGBufferTexel p, RtGBufferTexel q, uint d)
 {
     RT_PRECISE float w = 0.0f;
