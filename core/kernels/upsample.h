@@ -89,7 +89,7 @@ RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
  * leaves that channel's demodulated value 0, not the light arriving). */
 RT_FN uint rt_retrace_class(RtGBufferTexel g)
 {
-    uint c = g.metallic > 0.25f && g.roughness < 0.4f ? 1u : 0u;
+    uint c = g.metallic > 0.25f && g.roughness < rt_as_float(0x3ECCCCCDu) ? 1u : 0u; /* 0.4f */
     if (g.albedo[0] < RT_DEMOD_MIN)
         c = c | 2u;
     if (g.albedo[1] < RT_DEMOD_MIN)
@@ -103,7 +103,7 @@ RT_FN uint rt_retrace_class(RtGBufferTexel g)
  * term's relative depth tolerance (10 %) is far wider than the depth steps of small detail seen
  * from afar (a window recess, a step between two instances); the plane distance is 0 for any
  * two points of one flat surface, however oblique. */
-#define RT_RETRACE_PLANE 0.002f
+#define RT_RETRACE_PLANE rt_as_float(0x3B03126Fu) /* 0.002f */
 RT_FN bool rt_retrace_on_plane(RtGBufferTexel p, RtGBufferTexel q)
 {
     RT_PRECISE float dx = p.pos[0] - q.pos[0];
