@@ -22,3 +22,23 @@ rt_exp_output() {
         exit 2
     fi
 }
+
+# rt_exp_reference EXE CACHE SCENE SIZE BOUNCES ENV SPP SEED KHASH THREADS NAME: prints the path
+# (without .exr) of the converged reference of SCENE (--indirect-scale 1 --spp SPP --seed SEED)
+# in CACHE, rendering it first when missing. The key is scene path, size, bounces, environment,
+# spp, seed and KHASH (the kernels' source hash, `ropetrace --version`): a kernel change renders
+# the references again. PATH.json is the render's --stats, PATH.key the key.
+rt_exp_reference() {
+    key="$3|$4|b$5|env$6|spp$7|seed$8|$9"
+    file=$2/$(basename "$3" | sed 's/\.[^.]*$//' | tr ':' '_')-$(printf '%s' "$key" | sha1sum | cut -c1-12)
+    if [ ! -f "$file.exr" ]; then
+        echo "${11}: reference $3 ($7 spp)" >&2
+        "$1" render "$3" --size "$4" --bounces "$5" --env "$6" --threads "${10}" --quiet \
+            --indirect-scale 1 --spp "$7" --seed "$8" --stats "$file.json.tmp" -o "$file.tmp.exr" >/dev/null ||
+            return 1
+        printf '%s\n' "$key" >"$file.key"
+        mv "$file.json.tmp" "$file.json"
+        mv "$file.tmp.exr" "$file.exr"
+    fi
+    echo "$file"
+}

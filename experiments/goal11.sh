@@ -100,17 +100,8 @@ ms() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[
 
 # reference SCENE: prints the cached reference's path, rendering it first when missing
 reference() {
-    key="$1|$size|b$bounces|env$env|spp$ref_spp|seed$ref_seed|$khash"
-    file=$cache/$(basename "$1" | sed 's/\.[^.]*$//' | tr ':' '_')-$(printf '%s' "$key" | sha1sum | cut -c1-12)
-    if [ ! -f "$file.exr" ]; then
-        echo "goal11: reference $1 ($ref_spp spp)" >&2
-        "$exe" render "$1" $common --indirect-scale 1 --spp "$ref_spp" --seed "$ref_seed" \
-            --stats "$file.json.tmp" -o "$file.tmp.exr" >/dev/null
-        printf '%s\n' "$key" >"$file.key"
-        mv "$file.json.tmp" "$file.json"
-        mv "$file.tmp.exr" "$file.exr"
-    fi
-    echo "$file"
+    rt_exp_reference "$exe" "$cache" "$1" "$size" "$bounces" "$env" "$ref_spp" "$ref_seed" "$khash" \
+        "$threads" goal11
 }
 
 # table: the markdown table of the rows so far, into $out (rewritten after every scene, so an
