@@ -154,9 +154,9 @@ static const char *variant_differs(const rt_cpu_images *a, const rt_cpu_images *
         return "gbuffer";
     if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
         return "indirect";
-    if (a->scale == 2u && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
+    if (a->scale > 1u && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
         return "rows";
-    if (a->scale == 2u && memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
+    if (a->scale > 1u && memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
         return "cols";
     if (memcmp(a->color, b->color, full * sizeof *a->color))
         return "compose";

@@ -326,7 +326,7 @@ static void path_end(unsigned s, vec3 radiance)
 #define RT_PATH_END(s, radiance) path_end(s, radiance)
 #include "core/kernels/gbuffer.h"
 #include "core/kernels/indirect.h"
-#include "core/kernels/upsample.h"
+#include "core/kernels/retrace.h"
 #include "core/kernels/compose.h"
 
 /* ---------------------------------------------------------------- options */
@@ -350,7 +350,8 @@ void rt_help_pixel(FILE *out)
             "  --spp N               indirect samples per pixel (default 16)\n"
             "  --bounces B           surface interactions after the primary hit (default 2)\n"
             "  --indirect-scale S    1 or 2 (default 2)\n"
-            "  --upsample MODE       scale 2 only: nearest | bilinear | joint-bilateral (default)\n"
+            "  --upsample MODE       scale 2, 4 only: nearest | bilinear | joint-bilateral (default)\n"
+            "                        | retrace\n"
             "  --seed S              random seed (default 0)\n"
             "  --frame K             frame index keying the random numbers, as render's (default 0)\n"
             "  --sample K            print only indirect sample K (all are still computed)\n"
@@ -956,6 +957,12 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
             em_taps(kd, f, 0, y, x);
             em_close(1);
         }
+        if (rt_retrace_needed(kd, *f, x, y)) {
+            em_vec4("interpolated", im->upsampled[(size_t)y * f->width + x]);
+            em_str("retrace", "yes: no low-res sample of the cell agrees with the guide; the value is "
+                   "a full-resolution path trace (paths not logged)");
+            im->upsampled[(size_t)y * f->width + x] = rt_retrace_pixel(kd, *f, x, y);
+        }
     }
     em_vec4("value", im->upsampled[(size_t)y * f->width + x]);
     em_close(0);
@@ -1164,14 +1171,14 @@ int rt_pixel_both(const rt_cli_opts *o, const rt_accel *accel, const rt_render_d
     images im = {0};
     im.gbuf = calloc(full, sizeof *im.gbuf);
     im.lowres = calloc((size_t)f->lo_width * f->lo_height, sizeof *im.lowres);
-    im.rows = f->scale == 2u ? calloc((size_t)f->width * f->lo_height, sizeof *im.rows) : NULL;
-    im.upsampled = f->scale == 2u ? calloc(full, sizeof *im.upsampled) : im.lowres;
+    im.rows = f->scale > 1u ? calloc((size_t)f->width * f->lo_height, sizeof *im.rows) : NULL;
+    im.upsampled = f->scale > 1u ? calloc(full, sizeof *im.upsampled) : im.lowres;
     g_cap.nlogs = 1u + f->bounces;
     g_cap.sample = sample;
     g_cap.logs = calloc(g_cap.nlogs, sizeof *g_cap.logs);
     steplog *gl = calloc((size_t)npix * g_cap.nlogs, sizeof *gl);
     *st = RT_OK;
-    if (!im.gbuf || !im.lowres || !im.upsampled || (f->scale == 2u && !im.rows) || !g_cap.logs || !gl)
+    if (!im.gbuf || !im.lowres || !im.upsampled || (f->scale > 1u && !im.rows) || !g_cap.logs || !gl)
         *st = rt_fail(RT_ERR_RUNTIME, "compare: out of memory for a %ux%u frame", f->width, f->height);
     if (*st == RT_OK)
         *st = run_gl(o, accel, rd, f, px, npix, sample, gl, g_cap.nlogs, gl_images);
@@ -1304,13 +1311,13 @@ static int pixel_run(int argc, char **argv)
         size_t full = (size_t)frame.width * frame.height;
         im.gbuf = calloc(full, sizeof *im.gbuf);
         im.lowres = calloc((size_t)frame.lo_width * frame.lo_height, sizeof *im.lowres);
-        im.rows = frame.scale == 2u ? calloc((size_t)frame.width * frame.lo_height, sizeof *im.rows) : NULL;
-        im.upsampled = frame.scale == 2u ? calloc(full, sizeof *im.upsampled) : im.lowres;
+        im.rows = frame.scale > 1u ? calloc((size_t)frame.width * frame.lo_height, sizeof *im.rows) : NULL;
+        im.upsampled = frame.scale > 1u ? calloc(full, sizeof *im.upsampled) : im.lowres;
         g_cap.nlogs = 1u + (p.bounce >= 0 || p.backend == BACKEND_BOTH ? frame.bounces : 0u);
         g_cap.sample = p.log_sample;
         g_cap.logs = calloc(g_cap.nlogs, sizeof *g_cap.logs);
         gl_logs = calloc(g_cap.nlogs, sizeof *gl_logs);
-        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale == 2u && !im.rows) || !g_cap.logs || !gl_logs)
+        if (!im.gbuf || !im.lowres || !im.upsampled || (frame.scale > 1u && !im.rows) || !g_cap.logs || !gl_logs)
             st = rt_fail(RT_ERR_RUNTIME, "pixel: out of memory for a %ux%u frame", frame.width,
                          frame.height);
     }
