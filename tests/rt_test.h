@@ -8,6 +8,21 @@
 static int rt_test_failures;
 static int rt_test_checks;
 
+/* in[0..n) as base64 into out (4 * ceil(n / 3) + 1 bytes): a generated glTF's data: URI */
+static inline void rt_test_base64(const unsigned char *in, size_t n, char *out)
+{
+    static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    size_t o = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        unsigned v = (unsigned)in[i] << 16 | (i + 1 < n ? (unsigned)in[i + 1] << 8 : 0u) | (i + 2 < n ? in[i + 2] : 0u);
+        out[o++] = tab[v >> 18 & 63];
+        out[o++] = tab[v >> 12 & 63];
+        out[o++] = i + 1 < n ? tab[v >> 6 & 63] : '=';
+        out[o++] = i + 2 < n ? tab[v & 63] : '=';
+    }
+    out[o] = '\0';
+}
+
 /* splitmix64 on *state, as a double in [0, 1): the tests' reproducible randomness */
 static inline double rt_test_u01(unsigned long long *state)
 {

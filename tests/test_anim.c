@@ -151,20 +151,6 @@ static void check_shared(const char *rel)
     rt_scene_release(s);
 }
 
-static void base64(const unsigned char *in, size_t n, char *out)
-{
-    static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    size_t o = 0;
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
-        out[o++] = tab[v >> 18 & 63];
-        out[o++] = tab[v >> 12 & 63];
-        out[o++] = i + 1 < n ? tab[v >> 6 & 63] : '=';
-        out[o++] = i + 2 < n ? tab[v & 63] : '=';
-    }
-    out[o] = '\0';
-}
-
 enum { GOOD, BAD_DECREASING, BAD_CUBIC_COUNT, BAD_ROTATION_TYPE, BAD_INTERPOLATION, BAD_NAN_TIME, NUM_VARIANTS };
 static const char *const variant_names[] = {"anim_gen.gltf", "anim_bad_decreasing.gltf", "anim_bad_cubic_count.gltf",
                                             "anim_bad_rotation_type.gltf", "anim_bad_interpolation.gltf",
@@ -187,7 +173,7 @@ static void write_gltf(int variant, char *path, size_t cap)
     memcpy(buf + 14, cubic, sizeof cubic);
     memcpy(buf + 32, tri, sizeof tri);
     char b64[256];
-    base64((const unsigned char *)buf, sizeof buf, b64);
+    rt_test_base64((const unsigned char *)buf, sizeof buf, b64);
     snprintf(path, cap, "%s/%s", RT_BINARY_DIR, variant_names[variant]);
     FILE *f = fopen(path, "w");
     REQUIRE(f, "cannot write %s", path);

@@ -25,28 +25,8 @@ static const char *const variant_names[] = {"skin_gen.gltf", "skin_far.gltf", "s
                                             "skin_bad_weights_count.gltf"};
 #define FAR_X 100000.0
 
-static uint64_t rng_state = 4242;
-static double rnd(void)
-{
-    uint64_t z = (rng_state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static void base64(const unsigned char *in, size_t n, char *out)
-{
-    static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    size_t o = 0;
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
-        out[o++] = tab[v >> 18 & 63];
-        out[o++] = tab[v >> 12 & 63];
-        out[o++] = i + 1 < n ? tab[v >> 6 & 63] : '=';
-        out[o++] = i + 2 < n ? tab[v & 63] : '=';
-    }
-    out[o] = '\0';
-}
+static unsigned long long rng_state = 4242;
+static double rnd(void) { return rt_test_u01(&rng_state); }
 
 /* Buffer sections, in bytes: positions, indices, JOINTS_0, WEIGHTS_0, JOINTS_1, WEIGHTS_1, two
  * inverse bind matrices, two key times, two rotations. */
@@ -118,7 +98,7 @@ static void write_gltf(int variant, char *path, size_t cap)
     memcpy(buf + OFF_ROT, rot, sizeof rot);
     char *b64 = malloc(4 * (BUF_BYTES / 3 + 2) + 1);
     REQUIRE(b64, "out of memory");
-    base64(buf, BUF_BYTES, b64);
+    rt_test_base64(buf, BUF_BYTES, b64);
     snprintf(path, cap, "%s/%s", RT_BINARY_DIR, variant_names[variant]);
     FILE *f = fopen(path, "w");
     REQUIRE(f, "cannot write %s", path);
@@ -238,7 +218,7 @@ static void write_morph(int variant, char *path, size_t cap)
                                      0, 2,                      /* key times */
                                      0, 0, 0, 0, 1, 0, 0, 2, 1, 1, 0, 0};
     char b64[256];
-    base64((const unsigned char *)buf, sizeof buf, b64);
+    rt_test_base64((const unsigned char *)buf, sizeof buf, b64);
     snprintf(path, cap, "%s/%s", RT_BINARY_DIR, morph_names[variant]);
     FILE *f = fopen(path, "w");
     REQUIRE(f, "cannot write %s", path);
