@@ -34,7 +34,7 @@ cmake -S "$src" -B "$root/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_WERROR=ON
   >"$root/asan.configure.log"
 units=""
 for t in ${SANITIZE_UNITS:-test_bvh test_accel test_kernels test_kernels_nostats test_scene_load test_hard_cases \
-                           test_hard_reintersect test_hard_watertight test_hard_far}; do
+                           test_hard_reintersect test_hard_watertight test_hard_far test_anim test_skin test_scene_update}; do
   [ -f "$src/tests/$t.c" ] && units="$units $t"
 done
 step "build asan:$units ropetrace"
