@@ -49,15 +49,6 @@ static bool tri_in_range(const RtTri *tr)
     return ok;
 }
 
-/* triangle tr of instance gi hit at float t: the t traversal reports for it (xform.h) */
-static float refined(const RtInstance *gi, vec3 o, vec3 dir, const RtTri *tr, float t, float *t_float)
-{
-    *t_float = t;
-    return rt_inst_refine_t(*gi, o, dir, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
-                            make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]), make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]), t,
-                            0.0f, INFINITY);
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size < 1 + 36)
@@ -143,18 +134,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             for (uint32_t t = 0; t < a->meshes[gi->mesh].tri_count; ++t) {
                 const RtTri *tr = &a->tris[gi->tri_offset + t];
                 vec3 tuv;
-                if (rt_intersect_tri(pre, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
-                                     make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]),
-                                     make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]), 0.0f, INFINITY, &tuv) &&
-                    tuv.x < best) {
+                if (!rt_intersect_tri(pre, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
+                                      make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]),
+                                      make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]), 0.0f, INFINITY, &tuv))
+                    continue;
+                if (tuv.x < best) {
                     best = tuv.x;
                     best_tri = tr;
                 }
-                if (i == h.inst && tr->prim == h.prim && rt_intersect_tri(pre, make_vec3(tr->v0[0], tr->v0[1], tr->v0[2]),
-                                                                          make_vec3(tr->v1[0], tr->v1[1], tr->v1[2]),
-                                                                          make_vec3(tr->v2[0], tr->v2[1], tr->v2[2]),
-                                                                          0.0f, INFINITY, &tuv))
-                    reported = refined(gi, o, dir, tr, tuv.x, &reported_float);
+                if (i == h.inst && tr->prim == h.prim) {
+                    reported_float = tuv.x;
+                    reported = rt_refine_hit_t(&kd, ray, i, gi->tri_offset + t, tuv.x);
+                }
             }
         }
         /* the reported triangle's own float t is no closer than the closest one's, and the reported
