@@ -136,7 +136,7 @@ static void busiest(const RtKernelData *kd, const RtFrame *f, uint32_t *bx, uint
     *bx = *by = 0;
     for (uint32_t y = 0; y < f->height; ++y)
         for (uint32_t x = 0; x < f->width; ++x) {
-            RtTraceStats ts = {0, 0, 0};
+            RtTraceStats ts = {0, 0, 0, 0};
             rt_trace_closest(kd, rt_camera_ray(*f, x, y), &ts);
             if (ts.nodes > most) {
                 most = ts.nodes;

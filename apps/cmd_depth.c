@@ -63,7 +63,7 @@ static void trace_rows(void *arg, size_t b, size_t e, int worker)
     (void)worker;
     for (size_t y = b; y < e; ++y)
         for (int x = 0; x < j->w; ++x) {
-            RtTraceStats st = {0, 0, 0};
+            RtTraceStats st = {0, 0, 0, 0};
             RtHit hit = rt_trace_closest(&j->kd, pixel_ray(j, x, y), &st);
             size_t i = y * (size_t)j->w + (size_t)x;
             /* fwd is unit and d = fwd + in-plane offsets, so t is the distance along the axis */

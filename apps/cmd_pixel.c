@@ -693,7 +693,7 @@ static int replay_step(const RtKernelData *kd, replay *rp, const steplog *l, siz
 /* What RtTraceStats would have counted for the logged ray (every visit is one slab test). */
 static RtTraceStats log_stats(const steplog *l)
 {
-    RtTraceStats ts = {0, 0, 0};
+    RtTraceStats ts = {0, 0, 0, 0};
     for (size_t i = 0; i < l->n; ++i) {
         ts.nodes += l->v[i].kind <= RT_EV_LEAF;
         ts.tris += l->v[i].kind == RT_EV_TRI;
@@ -851,7 +851,7 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
 
     /* primary ray: traced once more with the log on (the G-buffer kernel below traces it again) */
     RtRay ray = rt_camera_ray(*f, x, y);
-    RtTraceStats ts = {0, 0, 0};
+    RtTraceStats ts = {0, 0, 0, 0};
     steplog *pl = &g_cap.logs[0];
     g_cap.cur = 0;
     RtHit hit = rt_trace_closest(kd, ray, &ts);

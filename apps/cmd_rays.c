@@ -179,7 +179,7 @@ static RtHit occluded_hit(bool occluded)
 static void trace_cpu(void *arg, size_t b, size_t e, int worker)
 {
     rays_job *job = arg;
-    RtTraceStats st = {0, 0, 0}; /* not touched: RT_TRAVERSE_STATS 0 */
+    RtTraceStats st = {0, 0, 0, 0}; /* not touched: RT_TRAVERSE_STATS 0 */
     RtRay ray[RT_TRACE_GROUP];
     RtHit hit[RT_TRACE_GROUP];
     (void)worker;

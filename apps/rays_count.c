@@ -6,7 +6,7 @@
 
 uint64_t rt_rays_count_nodes(const RtKernelData *kd, const RtRay *rays, size_t b, size_t e, int any)
 {
-    RtTraceStats st = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0};
     uint64_t nodes = 0;
     for (size_t i = b; i < e; ++i) {
         if (any)

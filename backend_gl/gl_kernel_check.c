@@ -373,7 +373,7 @@ static rt_status check_traverse(kc *k, const rt_kcheck_scene *s)
         st = rt_gl_trace_rays(k->gl, s->accel, rays, n, any, hits, nodes, NULL);
         for (uint32_t i = 0; i < n && st == RT_OK; ++i) {
             uint32_t *g = gl + (size_t)i * 6, *e = c + (size_t)i * 6;
-            RtTraceStats ts = {0, 0, 0};
+            RtTraceStats ts = {0, 0, 0, 0};
             if (any) {
                 int occ = rt_trace_any(&kd, rays[i], &ts);
                 e[0] = occ ? 1u : 0u;

@@ -171,7 +171,7 @@ int main(int argc, char **argv)
         hits[i] = trace_stack(&kd, rays[i], &boxes);
     double ms = now_ms() - t0;
     size_t nhit = 0, differ = 0;
-    RtTraceStats st = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0};
     for (size_t i = 0; i < n; ++i) {
         RtHit h = rt_trace_closest(&kd, rays[i], &st);
         nhit += hits[i].prim != RT_INVALID_ID;

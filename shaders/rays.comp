@@ -23,7 +23,7 @@ void main()
     RtRay ray = rt_make_ray(make_vec3(b_rays_in[b], b_rays_in[b + 1u], b_rays_in[b + 2u]),
                             make_vec3(b_rays_in[b + 3u], b_rays_in[b + 4u], b_rays_in[b + 5u]),
                             b_rays_in[b + 6u], b_rays_in[b + 7u]);
-    RtTraceStats st = RtTraceStats(0u, 0u, 0u);
+    RtTraceStats st = RtTraceStats(0u, 0u, 0u, 0u);
     uint o = 6u * i;
 #if RT_RAYS_ANY
     bool occluded = rt_trace_any(RT_KG_NONE, ray, st);

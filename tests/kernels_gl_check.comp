@@ -61,9 +61,9 @@ void main()
                             make_vec3(uintBitsToFloat(b_check_in[b + 3u]), uintBitsToFloat(b_check_in[b + 4u]),
                                       uintBitsToFloat(b_check_in[b + 5u])),
                             uintBitsToFloat(b_check_in[b + 6u]), uintBitsToFloat(b_check_in[b + 7u]));
-    RtTraceStats st = RtTraceStats(0u, 0u, 0u);
+    RtTraceStats st = RtTraceStats(0u, 0u, 0u, 0u);
     RtHit h = rt_trace_closest(RT_KG_NONE, ray, st);
-    RtTraceStats sa = RtTraceStats(0u, 0u, 0u);
+    RtTraceStats sa = RtTraceStats(0u, 0u, 0u, 0u);
     bool any = rt_trace_any(RT_KG_NONE, ray, sa);
     b_check_out[b] = floatBitsToUint(h.t);
     b_check_out[b + 1u] = floatBitsToUint(h.u);

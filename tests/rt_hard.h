@@ -326,7 +326,7 @@ static inline int hard_accepts(hard_backend b, RtRay r)
 /* Closest hit of one ray on backend b (not GL: GL is batched, hard_batch_run). */
 static inline RtHit hard_trace(const hard_ctx *c, hard_backend b, RtRay ray)
 {
-    RtTraceStats st = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0};
     switch (b) {
     case HARD_CPU: return rt_trace_closest(&c->kd[0], ray, &st);
     case HARD_CPU_FLAT: return rt_trace_closest(&c->kd[1], ray, &st);
@@ -398,7 +398,7 @@ static inline void hard_batch_run(const hard_ctx *c, hard_batch *bt, const char 
             bt->hit[b][i] = hard_accepts((hard_backend)b, bt->rays[i]) ? hard_trace(c, (hard_backend)b, bt->rays[i])
                                                                          : rt_miss_hit();
             if (b != HARD_EMBREE) {
-                RtTraceStats st = {0, 0, 0};
+                RtTraceStats st = {0, 0, 0, 0};
                 bt->occluded[b][i] = rt_trace_any(&c->kd[hard_tree(b)], bt->rays[i], &st);
             }
         }

@@ -234,7 +234,7 @@ static void trace_ours(void *arg, size_t b, size_t e, int worker)
 {
     trace_job *j = arg;
     (void)worker;
-    RtTraceStats st = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0};
     for (size_t i = b; i < e; ++i) {
         j->ours[i] = rt_trace_closest(&j->kd, j->rays[i], &st);
         if (j->any)

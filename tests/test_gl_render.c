@@ -247,7 +247,7 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     size_t nodes_same = 0, hit_same = 0;
     uint64_t nodes_total = 0;
     for (size_t i = 0; i < n; ++i) {
-        RtTraceStats st = {0, 0, 0};
+        RtTraceStats st = {0, 0, 0, 0};
         RtHit c = rt_trace_closest(&kd, rays[i], &st);
         nodes_total += st.nodes;
         nodes_same += st.nodes == nodes[i];

@@ -74,7 +74,7 @@ static const glsl_case k_cases[] = {
      "bool box = rt_slab(r, " IN_V3(11) ", " IN_V3(12) ", " IN_F(9) ", " IN_F(10) ");\n"
      "io[13] = (tri ? 1u : 0u) + (box ? 2u : 0u) + floatBitsToUint(tuv.x + tuv.y + tuv.z + rt_ftz(" IN_F(14) "));\n"},
 #define TRAVERSE_BODY                                                                             \
-    "RtTraceStats st = RtTraceStats(0u, 0u, 0u);\n"                                               \
+    "RtTraceStats st = RtTraceStats(0u, 0u, 0u, 0u);\n"                                               \
     "RtRay ray = rt_make_ray(make_vec3(" IN_F(0) ", " IN_F(1) ", " IN_F(2) "), make_vec3(" IN_F(3)  \
     ", " IN_F(4) ", " IN_F(5) "), " IN_F(6) ", " IN_F(7) ");\n"                                      \
     "RtHit h = rt_trace_closest(RT_KG_NONE, ray, st);\n"                                          \

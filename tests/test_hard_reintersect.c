@@ -181,7 +181,7 @@ int main(void)
         REQUIRE(skipped[b], "out of memory");
         for (size_t i = 0; i < bt.n; ++i) {
             if (b == HARD_CPU || b == HARD_CPU_FLAT) {
-                RtTraceStats st = {0, 0, 0};
+                RtTraceStats st = {0, 0, 0, 0};
                 skipped[b][i] = rt_trace_spawned(&c.kd[hard_tree(b)], bt.rays[i], from[i][0], from[i][1], &st);
             } else {
                 skipped[b][i] = bt.hit[b][i];

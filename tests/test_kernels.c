@@ -561,7 +561,7 @@ static void check_scene(const char *name, const scene *s, int nrays, long *ties_
         hi = v3_max(hi, v3_max(g_world[i].v0, v3_max(g_world[i].v1, g_world[i].v2)));
     }
     long bad_closest = 0, bad_any = 0, hits = 0, point_rays = 0;
-    RtTraceStats st = {0, 0, 0}, stc = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0}, stc = {0, 0, 0, 0};
     for (int k = 0; k < nrays; k++) {
         RtRay ray = random_ray(k, lo, hi);
         for (int pass = 0; pass < 2; pass++) {
@@ -590,11 +590,17 @@ static void check_scene(const char *name, const scene *s, int nrays, long *ties_
                     rt_make_ray(make_vec3(0, 0, 0), make_vec3(0, -0.0f, 0x1p-140f), 0, INFINITY),
                     rt_make_ray(make_vec3(0, 0, 0), make_vec3(1, 1, 1), 2, 1),
                     rt_make_ray(make_vec3(0, 0, 0), make_vec3(INFINITY, 1, 1), 0, NAN)};
+    /* every query above was on a usable ray, one count each: stc got the first closest-hit queries,
+     * st the any-hit queries and the closest-hit queries at tmin = tmax = t */
+    CHECK(stc.rays == (uint)nrays && st.rays == (uint)(nrays + 2 * point_rays), "%s: rays counted %u %u, queries %d %ld",
+          name, stc.rays, st.rays, nrays, nrays + 2 * point_rays);
+    uint counted = st.rays;
     for (int k = 0; k < 4; k++) {
         RtHit h = rt_trace_closest(&kd, bad[k], &st);
         CHECK(h.prim == RT_INVALID_ID && h.inst == RT_INVALID_ID && h.t == INFINITY && !rt_trace_any(&kd, bad[k], &st),
               "%s: unusable ray %d must miss", name, k);
     }
+    CHECK(st.rays == counted, "%s: unusable rays counted as traced", name);
     /* ties: rays at duplicated triangles must report the lowest (inst, prim) */
     long ties = 0;
     for (uint a = 0; a < g_num_world; a++) {
@@ -659,7 +665,7 @@ static void test_step_log(void)
     vec3 c = v3_scale(v3_add(t->v0, v3_add(t->v1, t->v2)), 1.0f / 3.0f);
     vec3 o = v3_add(c, make_vec3(0.1f, 5.0f, 0.2f));
     RtRay ray = rt_make_ray(o, v3_sub(c, o), 0.0f, INFINITY);
-    RtTraceStats st = {0, 0, 0};
+    RtTraceStats st = {0, 0, 0, 0};
     g_log_n = 0;
     g_log_on = 1;
     RtHit h = rt_trace_closest(&kd, ray, &st);

@@ -166,7 +166,7 @@ static void check_traversal(const char *name, const scene *s, uint32_t nrays)
         float f[8];
         memcpy(f, in + 8 * k, sizeof f);
         RtRay ray = rt_make_ray(make_vec3(f[0], f[1], f[2]), make_vec3(f[3], f[4], f[5]), f[6], f[7]);
-        RtTraceStats st = {0, 0, 0}, sa = {0, 0, 0};
+        RtTraceStats st = {0, 0, 0, 0}, sa = {0, 0, 0, 0};
         RtHit h = rt_trace_closest(&kd, ray, &st);
         int any = rt_trace_any(&kd, ray, &sa);
         uint c[8] = {bits(h.t), bits(h.u), bits(h.v), h.prim, h.inst, any ? 1u : 0u, st.nodes, st.tris + (sa.tris << 16)};

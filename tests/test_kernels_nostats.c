@@ -30,7 +30,7 @@ int main(void)
     kd.header.scene_node_count = 1u;
     kd.header.num_instances = 1u;
     kd.header.num_tris = 2u;
-    RtTraceStats st = {111u, 222u, 333u};
+    RtTraceStats st = {111u, 222u, 333u, 444u};
     RtHit h = rt_trace_closest(&kd, rt_make_ray(make_vec3(0.25f, 0.25f, 2.0f), make_vec3(0, 0, -1), 0.0f, INFINITY), &st);
     CHECK(h.prim == 9u && h.inst == 0u && h.t == 1.0f && h.u == 0.25f && h.v == 0.25f, "hit %u %u %g %g %g", h.prim,
           h.inst, h.t, h.u, h.v);
@@ -40,7 +40,7 @@ int main(void)
           "a ray beside both triangles");
     CHECK(rt_trace_any(&kd, rt_make_ray(make_vec3(0.1f, 0.1f, -2.0f), make_vec3(0, 0, 1), 0.0f, INFINITY), &st),
           "any hit from below");
-    CHECK(st.nodes == 111u && st.boxes == 222u && st.tris == 333u, "stats touched: %u %u %u", st.nodes, st.boxes,
-          st.tris);
+    CHECK(st.nodes == 111u && st.boxes == 222u && st.tris == 333u && st.rays == 444u, "stats touched: %u %u %u %u", st.nodes, st.boxes,
+          st.tris, st.rays);
     return rt_test_finish("test_kernels_nostats");
 }

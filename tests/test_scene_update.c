@@ -106,7 +106,7 @@ static void check_frame(rt_accel *acc, const rt_scene *sc, const rt_accel_desc *
     RtKernelData ka = rt_accel_kernel_data(acc), kf = rt_accel_kernel_data(fresh);
     uint32_t differ = 0, hits = 0;
     for (uint32_t i = 0; i < NRAYS; ++i) {
-        RtTraceStats s = {0, 0, 0};
+        RtTraceStats s = {0, 0, 0, 0};
         RtHit a = rt_trace_closest(&ka, rays[i], &s), b = rt_trace_closest(&kf, rays[i], &s);
         differ += memcmp(&a, &b, sizeof a) != 0;
         hits += b.inst != RT_INVALID_ID;

@@ -501,7 +501,7 @@ static void test_spawn(void)
         }
         bound b;
         REQUIRE(bind_scene(sc, &b), "binding the spawn scene");
-        RtTraceStats st = {0, 0, 0};
+        RtTraceStats st = {0, 0, 0, 0};
         for (uint32_t i = 0; i < sc->num_instances; ++i)
             for (uint32_t t = 0; t < TRIS; ++t) {
                 RtInstance inst = b.kd.instances[i];

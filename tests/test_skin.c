@@ -150,7 +150,7 @@ static uint32_t misses(const rt_accel *acc, const rt_scene *s, uint32_t nrays)
         double d[3] = {rnd() - 0.5, rnd() - 0.5, rnd() - 0.5};
         RtRay r = rt_make_ray(make_vec3((float)c[0], (float)c[1], (float)c[2]),
                               make_vec3((float)d[0], (float)d[1], (float)d[2]), 0.0f, INFINITY);
-        RtTraceStats st = {0, 0, 0};
+        RtTraceStats st = {0, 0, 0, 0};
         miss += rt_trace_closest(&kd, r, &st).inst == RT_INVALID_ID;
     }
     return miss;

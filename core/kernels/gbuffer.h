@@ -48,6 +48,7 @@ RT_FN RtGBufferTexel rt_gbuffer_pixel(RT_KG kg, RtFrame f, uint x, uint y)
     st.nodes = 0u;
     st.boxes = 0u;
     st.tris = 0u;
+    st.rays = 0u;
     RtHit hit = rt_trace_closest(kg, ray, RT_REF(st));
     RtGBufferTexel g = rt_gbuffer_miss(f);
     if (hit.inst == RT_INVALID_ID)

@@ -93,6 +93,7 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
     st.nodes = 0u;
     st.boxes = 0u;
     st.tris = 0u;
+    st.rays = 0u;
     vec3 sum = make_vec3(acc.x, acc.y, acc.z);
     for (uint s = s_begin; s < s_end; ++s) {
         RtShadePoint sp = sp0;

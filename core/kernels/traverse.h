@@ -21,9 +21,9 @@
  * direction to zero is skipped.
  *
  * Statistics: RT_TRAVERSE_STATS (default 1 in both languages; define it to 0 before including
- * this header, or in the GLSL defines, to compile the counters out) counts nodes visited (both
- * levels), slab tests and triangle tests into the caller's RtTraceStats (which must be a valid
- * object even when compiled out; it is then not touched).
+ * this header, or in the GLSL defines, to compile the counters out) counts queries on usable rays,
+ * nodes visited (both levels), slab tests and triangle tests into the caller's RtTraceStats (which
+ * must be a valid object even when compiled out; it is then not touched).
  *
  * Step log: RT_TRACE_EVENT(kind, tree, node, extra) is invoked at every step (empty by default).
  * kind is an RT_EV_* below; tree is RT_TREE_SCENE for the scene tree or the instance id for its
@@ -70,6 +70,7 @@ RT_STRUCT_BEGIN(RtTraceStats)
     uint nodes; /* nodes visited (scene tree + mesh trees) */
     uint boxes; /* slab tests */
     uint tris;  /* triangle tests */
+    uint rays;  /* queries on usable rays (rt_ray_usable): the traced-ray counts of issue 10 */
 RT_STRUCT_END(RtTraceStats)
 
 /* What one query carries from node to node. */
@@ -118,6 +119,14 @@ RT_FN void rt_count_node(RT_INOUT(RtTraceStats) stats)
 #if RT_TRAVERSE_STATS
     RT_DEREF(stats).nodes += 1u;
     RT_DEREF(stats).boxes += 1u;
+#else
+    RT_UNUSED(stats);
+#endif
+}
+RT_FN void rt_count_ray(RT_INOUT(RtTraceStats) stats)
+{
+#if RT_TRAVERSE_STATS
+    RT_DEREF(stats).rays += 1u;
 #else
     RT_UNUSED(stats);
 #endif
@@ -234,6 +243,7 @@ RT_FN RtTraceState rt_trace_query(RT_KG kg, RtRay ray, bool any, RT_INOUT(RtTrac
     st.hit_walk = 0u;
     if (!rt_ray_usable(ray))
         return st;
+    rt_count_ray(stats);
     RtRayPre wr = rt_ray_prepare(ray.org, ray.dir);
     uint sbase = RT_HEADER(kg).scene_node_offset + rt_ray_order_base(kg, wr);
     uint scount = RT_HEADER(kg).scene_node_count;

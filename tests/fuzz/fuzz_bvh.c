@@ -108,7 +108,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         vec3 o = make_vec3(f32(rp + 24 * r), f32(rp + 24 * r + 4), f32(rp + 24 * r + 8));
         vec3 dir = make_vec3(f32(rp + 24 * r + 12), f32(rp + 24 * r + 16), f32(rp + 24 * r + 20));
         RtRay ray = rt_make_ray(o, dir, 0.0f, INFINITY);
-        RtTraceStats st = {0, 0, 0};
+        RtTraceStats st = {0, 0, 0, 0};
         RtHit h = rt_trace_closest(&kd, ray, &st);
         bool any = rt_trace_any(&kd, ray, &st);
         if (any != (h.prim != RT_INVALID_ID) || (h.prim != RT_INVALID_ID && !isfinite(h.t)))
