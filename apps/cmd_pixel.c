@@ -1131,8 +1131,10 @@ static int compare_values(const RtFrame *f, const pixel_opts *p, const images *i
 static int both_pixel(const RtKernelData *kd, const RtRenderData *view, const RtFrame *f, const pixel_opts *p,
                       images *im, const steplog *gl, const rt_cpu_images *img, rt_status *st)
 {
-    for (unsigned i = 0; i < g_cap.nlogs; ++i)
+    for (unsigned i = 0; i < g_cap.nlogs; ++i) { /* the pixel before's ray must not stay "traced" */
         g_cap.logs[i].n = 0;
+        g_cap.logs[i].traced = 0;
+    }
     emitter shown = g_em;
     memset(&g_em, 0, sizeof g_em);
     g_em.json = shown.json;

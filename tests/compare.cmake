@@ -11,11 +11,12 @@ if(TARGET ropetrace AND TARGET rt_backend_gl)
     # --nee: the next-event indirect pass uses all 16 storage blocks llvmpipe allows, the step log included
     add_test(NAME compare_cornell COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
              builtin:cornell --nee)
-    foreach(scene two_cylinder_engine/2CylinderEngine.glb damaged_helmet/DamagedHelmet.glb)
-      get_filename_component(name ${scene} NAME_WE)
-      add_test(NAME compare_${name} COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
-               ${scene} --env 0.6,0.6,0.6)
-    endforeach()
+    add_test(NAME compare_DamagedHelmet COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
+             damaged_helmet/DamagedHelmet.glb --env 0.6,0.6,0.6)
+    # 64x36, 2 spp: the busiest pixel's path 0 ends before its last vertex there, after the centre
+    # pixel's reached it (both sides must then say "no ray", not keep the pixel before's)
+    add_test(NAME compare_2CylinderEngine COMMAND ${RT_COMPARE_CHECK} identical $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR}
+             two_cylinder_engine/2CylinderEngine.glb --env 0.6,0.6,0.6 --size 64x36 --spp 2)
     add_test(NAME compare_perturbed COMMAND ${RT_COMPARE_CHECK} perturbed $<TARGET_FILE:ropetrace> ${RT_SHARED_DIR})
     set_tests_properties(compare_cornell compare_2CylinderEngine compare_DamagedHelmet compare_perturbed
                          PROPERTIES ENVIRONMENT "${RT_COMPARE_ENV}" TIMEOUT 300)
