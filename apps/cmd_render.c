@@ -466,8 +466,8 @@ typedef struct render_backend {
 
 /* One frame's images on the chosen backend; *upload gets the bytes sent to the GPU for it
  * (moved: instances moved since the last frame; the first frame uploads the whole scene). */
-static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render_backend *b, const rt_accel *accel,
-                              const rt_render_data *rdata, const RtFrame *frame, int moved, int deformed,
+static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render_backend *b, const rt_scene *scene,
+                              const rt_accel *accel, const rt_render_data *rdata, const RtFrame *frame, int moved, int deformed,
                               rt_cpu_images *img, uint64_t *upload)
 {
     *upload = 0;
@@ -494,8 +494,8 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
             }
         }
         const int first = !b->scene_set;
-        const rt_gl_scene_change ch = {first || deformed > 1, moved || deformed, (moved || deformed) && (frame->flags & RT_FRAME_NEE),
-                                       deformed};
+        const rt_gl_scene_change ch = {first || deformed > 1, moved || deformed,
+                                       (moved || deformed) && (frame->flags & RT_FRAME_NEE), deformed, scene};
         if (st == RT_OK)
             st = rt_gl_renderer_update_scene(b->glr, accel, rdata, &ch);
         b->scene_set = st == RT_OK;
@@ -519,7 +519,7 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         kd.render = &view;
         st = rt_cpu_render(b->cpu, &kd, frame, img);
     }
-    (void)o, (void)moved, (void)deformed;
+    (void)o, (void)scene, (void)moved, (void)deformed;
     return st;
 }
 
@@ -620,7 +620,7 @@ int rt_cmd_render(int argc, char **argv)
         uint64_t upload = 0;
         rt_cpu_images_free(&img);
         if (st == RT_OK)
-            st = render_frame(&o, &r, &be, accel, rdata, &frame, moved, deformed, &img, &upload);
+            st = render_frame(&o, &r, &be, scene, accel, rdata, &frame, moved, deformed, &img, &upload);
         if (st != RT_OK)
             break;
         total_ms += img.total_ms;

@@ -257,24 +257,36 @@ rt_status rt_gl_renderer_update_scene(rt_gl_renderer *r, const rt_accel *accel, 
         (rd->num_emitters && r->buf[BUF_EMITTERS].size != rd->emitters_bytes))
         return rt_gl_renderer_set_scene(r, accel, rd);
     rt_status st = RT_OK;
-    if (ch->deformed) {
-        /* CPU posing (core/pose.c) and refit, then these three: the mesh trees' nodes sit among
-         * the others in every rope-order copy, so the node buffer goes whole */
-        st = upload_part(r, BUF_TRIS, 0, r->buf[BUF_TRIS].size, accel->tris);
-        if (st == RT_OK)
-            st = upload_part(r, BUF_NODES, 0, (uint64_t)num_nodes * sizeof(RtNode), nodes);
-        if (st == RT_OK)
-            st = upload_part(r, BUF_VFLOATS, 0, rd->positions_bytes, rd->positions);
-        if (st == RT_OK)
-            st = upload_part(r, BUF_VFLOATS, rd->positions_bytes, rd->normals_bytes, rd->normals);
+    const uint32_t copies = num_nodes / (accel->num_nodes ? accel->num_nodes : 1u);
+    /* CPU posing (core/pose.c) and refit, then each deformed mesh's own ranges: its triangles,
+     * its tree in every rope-order copy, its vertices (the same triangles and tree shape: a refit
+     * changes no count and no offset) */
+    for (uint32_t mi = 0; ch->deformed && ch->scene && mi < ch->scene->num_meshes && mi < accel->num_meshes &&
+                          st == RT_OK; ++mi) {
+        if (!ch->scene->meshes[mi].deform)
+            continue;
+        const rt_accel_mesh *am = &accel->meshes[mi];
+        st = upload_part(r, BUF_TRIS, (uint64_t)am->tri_offset * sizeof(RtTri), (uint64_t)am->tri_count * sizeof(RtTri),
+                         accel->tris + am->tri_offset);
+        for (uint32_t o = 0; o < copies && st == RT_OK; ++o) {
+            const uint64_t first = (uint64_t)o * accel->num_nodes + am->node_offset;
+            st = upload_part(r, BUF_NODES, first * sizeof(RtNode), (uint64_t)am->node_count * sizeof(RtNode),
+                             nodes + first);
+        }
+        uint64_t pos, npos, nrm, nnrm;
+        if (st == RT_OK && rt_render_data_deformed_range(rd, ch->scene, mi, &pos, &npos, &nrm, &nnrm)) {
+            st = upload_part(r, BUF_VFLOATS, pos * sizeof(float), npos * sizeof(float), rd->positions + pos);
+            if (st == RT_OK && nnrm)
+                st = upload_part(r, BUF_VFLOATS, rd->positions_bytes + nrm * sizeof(float), nnrm * sizeof(float),
+                                 rd->normals + nrm);
+        }
     }
     if (ch->instances && st == RT_OK) {
         st = upload_part(r, BUF_INSTANCES, 0, r->buf[BUF_INSTANCES].size, accel->instances);
         if (st == RT_OK)
             st = upload_part(r, BUF_HEADER, 0, sizeof accel->header, &accel->header);
         /* the scene tree's nodes in each rope-order copy (the mesh trees stay) */
-        const uint32_t copies = num_nodes / (accel->num_nodes ? accel->num_nodes : 1u);
-        for (uint32_t o = 0; o < copies && st == RT_OK && !ch->deformed; ++o) {
+        for (uint32_t o = 0; o < copies && st == RT_OK; ++o) {
             const uint64_t first = (uint64_t)o * accel->num_nodes + accel->header.scene_node_offset;
             st = upload_part(r, BUF_NODES, first * sizeof(RtNode), (uint64_t)accel->header.scene_node_count * sizeof(RtNode),
                              nodes + first);

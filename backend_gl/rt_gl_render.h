@@ -50,11 +50,12 @@ typedef struct rt_gl_scene_change {
     int everything; /* upload it all again (rt_gl_renderer_set_scene) */
     int instances;  /* instances moved: the instance records, the header and the scene tree */
     int emitters;   /* the emitter table (next-event estimation: world areas move with instances) */
-    int deformed;   /* deformed meshes were posed and their trees refit: the triangles, every node
-                       (mesh trees too) and the vertex positions and normals */
+    int deformed;   /* deformed meshes were posed and their trees refit: their triangles, their
+                       trees' nodes in every rope-order copy and their vertex positions and normals */
+    const rt_scene *scene; /* with deformed: the posed scene (which meshes are deformed) */
 } rt_gl_scene_change;
 /* Per frame: only what ch names (the scene tree's nodes in every rope-order copy, never the mesh
- * trees, triangles or render data unless deformed); the whole scene instead where the accel's
+ * trees, triangles or render data but a deformed mesh's); the whole scene instead where the accel's
  * shape differs from the uploaded one (node, triangle, instance or emitter counts) or it is flat. */
 rt_status rt_gl_renderer_update_scene(rt_gl_renderer *r, const rt_accel *accel, const rt_render_data *rd,
                                       const rt_gl_scene_change *ch);

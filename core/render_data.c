@@ -371,27 +371,42 @@ int rt_frame_enable_nee(RtFrame *frame, const rt_render_data *rd)
     return 1;
 }
 
+int rt_render_data_deformed_range(const rt_render_data *rd, const rt_scene *scene, uint32_t mi, uint64_t *pos,
+                                  uint64_t *npos, uint64_t *nrm, uint64_t *nnrm)
+{
+    if (mi >= scene->num_meshes || mi >= rd->num_mesh_attrs)
+        return 0;
+    const rt_mesh *m = &scene->meshes[mi];
+    const RtMeshAttr *a = &rd->mesh_attrs[mi];
+    if (!m->deform || a->num_vertices != m->num_vertices ||
+        3ull * ((uint64_t)a->vertex_offset + m->num_vertices) > rd->num_positions)
+        return 0;
+    int used = 0; /* an unused mesh has no vertices in rd (as rt_render_data_build decides) */
+    for (uint32_t i = 0; i < scene->num_instances && !used; ++i)
+        used = scene->instances[i].mesh == mi;
+    if (!used)
+        return 0;
+    *pos = 3ull * a->vertex_offset;
+    *npos = 3ull * m->num_vertices;
+    const int normals = (a->flags & RT_MESH_HAS_NORMALS) && m->normals &&
+                        3ull * ((uint64_t)a->normal_offset + m->num_vertices) <= rd->num_normals;
+    *nrm = normals ? 3ull * a->normal_offset : 0;
+    *nnrm = normals ? 3ull * m->num_vertices : 0;
+    return 1;
+}
+
 void rt_render_data_update_deformed(rt_render_data *rd, const rt_scene *scene, uint64_t *bytes)
 {
     *bytes = 0;
-    for (uint32_t mi = 0; mi < scene->num_meshes && mi < rd->num_mesh_attrs; ++mi) {
+    for (uint32_t mi = 0; mi < scene->num_meshes; ++mi) {
+        uint64_t pos, npos, nrm, nnrm;
+        if (!rt_render_data_deformed_range(rd, scene, mi, &pos, &npos, &nrm, &nnrm))
+            continue;
         const rt_mesh *m = &scene->meshes[mi];
-        const RtMeshAttr *a = &rd->mesh_attrs[mi];
-        if (!m->deform || a->num_vertices != m->num_vertices ||
-            3ull * ((uint64_t)a->vertex_offset + m->num_vertices) > rd->num_positions)
-            continue;
-        int used = 0; /* an unused mesh has no vertices in rd (as rt_render_data_build decides) */
-        for (uint32_t i = 0; i < scene->num_instances && !used; ++i)
-            used = scene->instances[i].mesh == mi;
-        if (!used)
-            continue;
-        memcpy(rd->positions + 3ull * a->vertex_offset, m->positions, 3ull * m->num_vertices * sizeof(float));
-        *bytes += 3ull * m->num_vertices * sizeof(float);
-        if ((a->flags & RT_MESH_HAS_NORMALS) && m->normals &&
-            3ull * ((uint64_t)a->normal_offset + m->num_vertices) <= rd->num_normals) {
-            memcpy(rd->normals + 3ull * a->normal_offset, m->normals, 3ull * m->num_vertices * sizeof(float));
-            *bytes += 3ull * m->num_vertices * sizeof(float);
-        }
+        memcpy(rd->positions + pos, m->positions, npos * sizeof(float));
+        if (nnrm)
+            memcpy(rd->normals + nrm, m->normals, nnrm * sizeof(float));
+        *bytes += (npos + nnrm) * sizeof(float);
     }
 }
 

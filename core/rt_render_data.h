@@ -55,6 +55,11 @@ void rt_render_data_release(rt_render_data *rd);
 /* The positions and normals of every deformed mesh (rt_mesh.deform) copied again from the posed
  * scene (the one rd was built from); *bytes gets how many (0 if none is deformed). */
 void rt_render_data_update_deformed(rt_render_data *rd, const rt_scene *scene, uint64_t *bytes);
+/* Where mesh mi's vertices sit in rd: the float index of its first position and normal and their
+ * float counts (normals: 0 where rd holds none for it). 0 if mi is not deformed (rt_mesh.deform)
+ * or rd holds no vertices for it (an unused mesh); then nothing is set. */
+int rt_render_data_deformed_range(const rt_render_data *rd, const rt_scene *scene, uint32_t mi, uint64_t *pos,
+                                  uint64_t *npos, uint64_t *nrm, uint64_t *nnrm);
 /* For next-event estimation (core/kernels/light.h): the alias table over every instanced
  * triangle with a non-zero emissive factor and a finite world area > 0, weighted by area x
  * rt_emitter_weight. Leaves num_emitters 0 for a scene without emitters (nothing to upload). */
