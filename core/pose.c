@@ -25,6 +25,10 @@ void rt_pose_mesh(rt_mesh *m, const float *joint_rows, const float *origin, cons
         for (uint32_t t = 0; t < df->num_targets; ++t)
             p = rt_pose_morph(p, weights[t], load3(df->target_deltas + 3 * ((size_t)t * nv + v)));
         vec3 n = df->base_normals ? load3(df->base_normals + 3 * v) : make_vec3(0.0f, 0.0f, 0.0f);
+        for (uint32_t t = 0; df->target_normal_deltas && t < df->num_targets; ++t)
+            n = rt_pose_morph(n, weights[t], load3(df->target_normal_deltas + 3 * ((size_t)t * nv + v)));
+        if (df->target_normal_deltas && !(joint_rows && df->num_sets))
+            n = rt_pose_unit(n); /* a morphed normal is no longer unit; skinning renormalises below */
         if (joint_rows && df->num_sets) {
             vec3 sp = make_vec3(0.0f, 0.0f, 0.0f), sn = sp;
             float wsum = 0.0f;

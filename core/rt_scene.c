@@ -48,6 +48,7 @@ void rt_scene_release(rt_scene *scene)
             free(m->deform->base_positions);
             free(m->deform->base_normals);
             free(m->deform->target_deltas);
+            free(m->deform->target_normal_deltas);
             free(m->deform->weights);
             free(m->deform->joints);
             free(m->deform->joint_weights);

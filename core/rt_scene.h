@@ -22,6 +22,7 @@ typedef struct rt_deform {
     float *base_normals;      /* 3 * num_vertices, or NULL */
     uint32_t num_targets;
     float *target_deltas;     /* num_targets * 3 * num_vertices, POSITION deltas (0 where absent) */
+    float *target_normal_deltas; /* the same for NORMAL; NULL if no target has one (or no normals) */
     double *weights;          /* num_targets: node.weights, else mesh.weights, else 0 */
     uint32_t num_sets;        /* JOINTS_n / WEIGHTS_n sets */
     uint32_t *joints;         /* num_sets * 4 * num_vertices (set-major), < the skin's num_joints */

@@ -132,6 +132,8 @@ struct MeshData {
     bool deform = false;
     std::vector<float> base_pos, base_nrm;
     std::vector<std::vector<float>> deltas;  // per target, 3 per vertex
+    std::vector<std::vector<float>> ndeltas; // per target, NORMAL deltas, 3 per vertex
+    bool has_ndelta = false;                 // some target of some primitive has NORMAL
     std::vector<std::vector<uint32_t>> jnt;  // per JOINTS_n set, 4 per vertex
     std::vector<std::vector<float>> jwt;     // per WEIGHTS_n set, 4 per vertex
 };
@@ -841,27 +843,33 @@ void Loader::keep_deform(int gm, int p, size_t nv, const std::vector<float> &pos
         d.base_nrm.resize(d.base_pos.size(), 0.0f);
     else
         d.base_nrm.insert(d.base_nrm.end(), nrm.begin(), nrm.end());
-    if (p == 0)
+    if (p == 0) {
         d.deltas.assign(pr.targets.size(), std::vector<float>());
-    else if (pr.targets.size() != d.deltas.size())
+        d.ndeltas.assign(pr.targets.size(), std::vector<float>());
+    } else if (pr.targets.size() != d.deltas.size()) {
         fail("mesh %d primitive %d: %zu morph targets, primitive 0 has %zu", gm, p, pr.targets.size(), d.deltas.size());
-    for (size_t t = 0; t < pr.targets.size(); ++t) {
-        std::vector<float> &dt = d.deltas[t];
-        auto it = pr.targets[t].find("POSITION");
-        if (it == pr.targets[t].end()) {
-            dt.resize(3 * (before + nv), 0.0f);
-            continue;
-        }
-        std::snprintf(what, sizeof what, "mesh %d primitive %d target %zu POSITION", gm, p, t);
-        std::vector<float> v;
-        read_floats(it->second, what, TINYGLTF_TYPE_VEC3, v);
-        if (v.size() != 3 * nv)
-            fail("%s: %zu deltas for %zu vertices", what, v.size() / 3, nv);
-        for (float x : v)
-            if (!std::isfinite(x))
-                fail("%s: a delta is not finite", what);
-        dt.insert(dt.end(), v.begin(), v.end());
     }
+    // POSITION and NORMAL deltas (TANGENT is not read: no tangent is used, normal maps are ignored)
+    for (size_t t = 0; t < pr.targets.size(); ++t)
+        for (int k = 0; k < 2; ++k) {
+            const char *key = k == 0 ? "POSITION" : "NORMAL";
+            std::vector<float> &dt = k == 0 ? d.deltas[t] : d.ndeltas[t];
+            auto it = pr.targets[t].find(key);
+            if (it == pr.targets[t].end()) {
+                dt.resize(3 * (before + nv), 0.0f);
+                continue;
+            }
+            std::snprintf(what, sizeof what, "mesh %d primitive %d target %zu %s", gm, p, t, key);
+            std::vector<float> v;
+            read_floats(it->second, what, TINYGLTF_TYPE_VEC3, v);
+            if (v.size() != 3 * nv)
+                fail("%s: %zu deltas for %zu vertices", what, v.size() / 3, nv);
+            for (float x : v)
+                if (!std::isfinite(x))
+                    fail("%s: a delta is not finite", what);
+            dt.insert(dt.end(), v.begin(), v.end());
+            d.has_ndelta |= k == 1;
+        }
     if (!num_joints)
         return;
     size_t set = 0;
@@ -998,6 +1006,12 @@ int64_t Loader::deformed_mesh(int gm, int node, bool skinned)
     std::vector<double> wt(d.deltas.size(), 0.0);
     std::copy(w.begin(), w.end(), wt.begin());
     df->target_deltas = deltas.empty() ? nullptr : copy_c(deltas);
+    if (d.has_ndelta && d.has_nrm) { // normal deltas need normals to move
+        std::vector<float> nd;
+        for (const std::vector<float> &dt : d.ndeltas)
+            nd.insert(nd.end(), dt.begin(), dt.end());
+        df->target_normal_deltas = copy_c(nd);
+    }
     df->weights = wt.empty() ? nullptr : copy_c(wt);
     df->num_sets = (uint32_t)d.jnt.size();
     std::vector<uint32_t> jn;

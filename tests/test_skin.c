@@ -277,6 +277,59 @@ static void check_morph(void)
     rt_scene_release(s);
 }
 
+/* A morph target's NORMAL deltas: one triangle with normals (0,0,1), one target whose only
+ * attribute is NORMAL with delta (1,0,-1) at every vertex, mesh weight w: the posed normal is
+ * (w, 0, 1 - w) renormalised and the positions do not move; a NORMAL delta accessor one vertex
+ * short is refused at load, naming the target. */
+static void write_morph_normals(int short_delta, char *path, size_t cap)
+{
+    float buf[27] = {0, 0, 0, 1, 0, 0, 0, 1, 0, /* POSITION */
+                     0, 0, 1, 0, 0, 1, 0, 0, 1, /* NORMAL */
+                     1, 0, -1, 1, 0, -1, 1, 0, -1};
+    char b64[256];
+    rt_test_base64((const unsigned char *)buf, sizeof buf, b64);
+    snprintf(path, cap, "%s/%s", RT_BINARY_DIR, short_delta ? "morph_normals_short.gltf" : "morph_normals.gltf");
+    FILE *f = fopen(path, "w");
+    REQUIRE(f, "cannot write %s", path);
+    fprintf(f,
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+            "\"meshes\":[{\"weights\":[0.25],\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1},"
+            "\"targets\":[{\"NORMAL\":2}]}]}],"
+            "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+            "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":36},"
+            "{\"buffer\":0,\"byteOffset\":72,\"byteLength\":36}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]},"
+            "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":2,\"componentType\":5126,\"count\":%d,\"type\":\"VEC3\"}]}\n",
+            sizeof buf, b64, short_delta ? 2 : 3);
+    REQUIRE(fclose(f) == 0, "cannot write %s", path);
+}
+
+static void check_morph_normals(void)
+{
+    char path[1024];
+    write_morph_normals(0, path, sizeof path);
+    rt_scene *s = NULL;
+    REQUIRE(rt_scene_load(path, &s) == RT_OK, "%s", rt_last_error());
+    REQUIRE(s->num_meshes == 1 && s->meshes[0].deform && s->meshes[0].deform->target_normal_deltas && s->meshes[0].normals,
+            "%s: a target with NORMAL deltas", path);
+    const float *n = s->meshes[0].normals, *p = s->meshes[0].positions;
+    CHECK(n[0] == 0.0f && n[2] == 1.0f, "without posing the stored normals");
+    REQUIRE(rt_anim_pose(s, -1, 0.0) == RT_OK, "pose: %s", rt_last_error());
+    const double w = 0.25, len = sqrt(w * w + (1 - w) * (1 - w));
+    for (int v = 0; v < 3; ++v)
+        CHECK(fabs(n[3 * v] - w / len) < 1e-6 && n[3 * v + 1] == 0.0f && fabs(n[3 * v + 2] - (1 - w) / len) < 1e-6,
+              "vertex %d: morphed normal (%.9g %.9g %.9g), want (%.9g 0 %.9g)", v, n[3 * v], n[3 * v + 1], n[3 * v + 2],
+              w / len, (1 - w) / len);
+    CHECK(p[0] == 0.0f && p[3] == 1.0f && p[7] == 1.0f && p[2] == 0.0f, "a NORMAL-only target moves no position");
+    rt_scene_release(s);
+    s = NULL;
+    write_morph_normals(1, path, sizeof path);
+    CHECK(rt_scene_load(path, &s) == RT_ERR_INPUT && strstr(rt_last_error(), "target 0 NORMAL"),
+          "a NORMAL delta accessor one vertex short: %s", rt_last_error());
+    rt_scene_release(s);
+}
+
 static void check_bad(void)
 {
     for (int v = BAD_JOINT; v < NUM_VARIANTS; ++v) {
@@ -300,6 +353,7 @@ int main(void)
     check_watertight(GOOD);
     check_watertight(FAR);
     check_morph();
+    check_morph_normals();
     check_bad();
     return rt_test_finish("test_skin");
 }

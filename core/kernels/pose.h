@@ -7,7 +7,9 @@
  * product and sum is an RT_PRECISE local, left to right, so the C loop (core/pose.c) and a GLSL
  * dispatch round the same operations: a posed position is the same bits on both backends.
  * Normals take the blend's linear part and are renormalised (a rigid joint's rotation keeps
- * them unit; blends of rotations shorten them); morph targets leave normals as stored. */
+ * them unit; blends of rotations shorten them). Morph targets' NORMAL deltas move normals the way
+ * POSITION deltas move positions (rt_pose_morph, before skinning), then the normal is
+ * renormalised; a mesh whose targets have no NORMAL keeps its normals as stored. */
 #ifndef RT_KERNELS_POSE_H
 #define RT_KERNELS_POSE_H
 #include "prelude.h"
