@@ -211,7 +211,7 @@ int rt_cmd_compare(int argc, char **argv)
         backend_failed = st != RT_OK;
     }
     if (st == RT_OK) {
-        rt_gl_render_run gr = {(rt_gl_platform)o.gl_platform, 1u, 0u, 1};
+        rt_gl_render_run gr = {(rt_gl_platform)o.gl_platform, 1u, 0u, 1, 0};
         st = rt_gl_render_frames(&gr, accel, rdata, &frame, &gi, stderr);
         backend_failed = st != RT_OK;
     }

@@ -1002,7 +1002,7 @@ static rt_status run_gl(const rt_cli_opts *o, const rt_accel *accel, const rt_re
         t[i].sample = sample;
         t[i].bounce = b == 0 ? 0u : b - 1u;
     }
-    rt_gl_render_run run = {(rt_gl_platform)o->gl_platform, 1u, 0u, o->quiet};
+    rt_gl_render_run run = {(rt_gl_platform)o->gl_platform, 1u, 0u, o->quiet, 0};
     rt_status st = rt_gl_debug_run(&run, accel, rd, f, t, n, GL_LOG_CAP, gl, img);
     for (unsigned i = 0; i < n && st == RT_OK; ++i) {
         const unsigned j = i / nlogs, b = i % nlogs;

@@ -35,7 +35,8 @@ enum {
     OPT_FRAMES,
     OPT_FPS,
     OPT_START,
-    OPT_REFERENCE
+    OPT_REFERENCE,
+    OPT_AOV_STATS
 };
 
 #define RENDER_WORST 5u
@@ -91,6 +92,15 @@ void rt_help_render(FILE *out)
             "                        bounce, MIS-weighted against the BSDF samples (power\n"
             "                        heuristic); no effect on a scene without emitters\n"
             "  --stats FILE.json     the configuration, timings and run record as JSON\n"
+            "  --aov-stats           one more frame, untimed, through kernels that count (the same\n"
+            "                        images): every EXR gets uint32 channels stats.primary.nodes,\n"
+            "                        .tris, .rays (the camera ray) and stats.bounceK.nodes, .tris,\n"
+            "                        .rays for K = 1 .. B (what vertex K-1 of the paths traced:\n"
+            "                        the ray leaving it and, with --nee, its shadow ray; summed\n"
+            "                        over the paths; at scale S pixel (x, y) shows low-res pixel\n"
+            "                        (x/S, y/S)); --stats gets \"traced\" totals per pass (rays,\n"
+            "                        nodes, tris). Not with --frames; the retrace pass is not\n"
+            "                        counted\n"
             "  --reference REF       compare the image (8-bit sRGB, as `diff` does: this render is\n"
             "                        A, REF is B) with REF (EXR or PNG of the same size): psnr,\n"
             "                        max and rmse on the summary line, and an \"error\" object\n"
@@ -115,6 +125,7 @@ typedef struct render_opts {
     unsigned long frames; /* --frames: a sequence */
     double fps, start;
     int tile_set, repeat_set, frames_set, fps_set, start_set;
+    int aov_stats; /* --aov-stats: one more, untimed frame through core/kernels/stats_aov.h */
 } render_opts;
 
 /* An output path of a sequence: PATTERN with its one %d (flags 0 and -, width <= 9) replaced by
@@ -195,6 +206,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         {"fps", required_argument, 0, OPT_FPS},
         {"start", required_argument, 0, OPT_START},
         {"reference", required_argument, 0, OPT_REFERENCE},
+        {"aov-stats", no_argument, 0, OPT_AOV_STATS},
         {0, 0, 0, 0}};
     int c;
     while ((c = rt_cli_next_frame_option(o, &r->frame, argc, argv, ":ho:", opts)) != -1) {
@@ -242,6 +254,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
             break;
         case OPT_STATS: r->stats = optarg; break;
         case OPT_REFERENCE: r->reference = optarg; break;
+        case OPT_AOV_STATS: r->aov_stats = 1; break;
         default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
         if (bad)
@@ -273,6 +286,13 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         return rt_cli_usage("render", "--time and --start both set the first frame's time");
     if (r->frames > 1 && r->reference)
         return rt_cli_usage("render", "--reference compares one image; it does not go with --frames %lu", r->frames);
+    if (r->aov_stats && r->frames_set)
+        return rt_cli_usage("render", "--aov-stats is for one still frame; it does not go with --frames");
+    int any_exr = 0;
+    for (int i = 0; i < r->num_outputs; ++i)
+        any_exr |= rt_cli_is_exr(r->outputs[i]);
+    if (r->aov_stats && !any_exr && !r->stats)
+        return rt_cli_usage("render", "--aov-stats writes EXR channels and --stats totals: give -o OUT.exr or --stats");
     ur = rt_cli_frame_check("render", &r->frame);
     if (ur)
         return ur;
@@ -391,11 +411,59 @@ static void timings_json(rt_json *j, double load_ms, double accel_ms, double pre
     rt_json_printf(j, ", \"render_ms\": %.3f}", img->total_ms);
 }
 
+#ifdef RT_HAVE_EXR
+#define STATS_NAMES 3
+static const char *const g_stat_names[STATS_NAMES] = {"nodes", "tris", "rays"}; /* stats_aov.h's RT_AOV_* order */
+
+/* stats_aov.h's records as full-resolution uint32 planes stats.primary.* and stats.bounceK.*
+ * (K = 1 .. bounces: the rays leaving vertex K - 1 of the paths): pixel (x, y) carries low-res
+ * pixel (x / scale, y / scale), the block of scale x scale pixels it lies in. */
+static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, char (**names)[32], uint32_t **data,
+                              uint32_t *num)
+{
+    const uint32_t w = img->width, h = img->height, s = img->scale, n = STATS_NAMES * (1u + img->aov_bounces);
+    const size_t full = (size_t)w * h;
+    *num = 0;
+    *planes = calloc(n, sizeof **planes);
+    *names = calloc(n, sizeof **names);
+    *data = malloc(full * n * sizeof **data);
+    if (!*planes || !*names || !*data)
+        return rt_fail(RT_ERR_RUNTIME, "render: out of memory for the --aov-stats channels");
+    for (uint32_t c = 0; c < n; ++c) {
+        const uint32_t group = c / STATS_NAMES, k = c % STATS_NAMES;
+        uint32_t *plane = *data + full * c;
+        if (group == 0)
+            snprintf((*names)[c], sizeof (*names)[c], "stats.primary.%s", g_stat_names[k]);
+        else
+            snprintf((*names)[c], sizeof (*names)[c], "stats.bounce%u.%s", group, g_stat_names[k]);
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                const uint32_t lx = x / s < img->lo_width ? x / s : img->lo_width - 1u;
+                const uint32_t ly = y / s < img->lo_height ? y / s : img->lo_height - 1u;
+                const size_t rec = group == 0 ? (size_t)y * w + x
+                                              : full + ((size_t)ly * img->lo_width + lx) * img->aov_bounces + group - 1u;
+                plane[(size_t)y * w + x] = img->aov[STATS_NAMES * rec + k];
+            }
+        (*planes)[c].name = (*names)[c];
+        (*planes)[c].data = plane;
+    }
+    *num = n;
+    return RT_OK;
+}
+#endif
+
 static rt_status write_outputs(const render_opts *r, char paths[][4096], const rt_cpu_images *img,
                                const char *cfg, const char *seed, const char *run, const char *timings)
 {
     uint8_t *rgb = NULL;
     rt_status st = RT_OK;
+#ifdef RT_HAVE_EXR
+    rt_exr_plane *planes = NULL;
+    char (*names)[32] = NULL;
+    uint32_t *data = NULL, num_planes = 0;
+    if (img->aov)
+        st = stats_planes(img, &planes, &names, &data, &num_planes);
+#endif
     for (int i = 0; i < r->num_outputs && st == RT_OK; ++i) {
         const char *path = paths[i];
         if (rt_cli_is_exr(path)) {
@@ -404,7 +472,7 @@ static rt_status write_outputs(const render_opts *r, char paths[][4096], const r
                                          {"ropetrace.seed", seed},
                                          {"ropetrace.run", run},
                                          {"ropetrace.timings", timings}};
-            rt_exr_image e = {img->width, img->height, img->color, img->gbuf, attrs, 4};
+            rt_exr_image e = {img->width, img->height, img->color, img->gbuf, attrs, 4, planes, num_planes};
             st = rt_exr_write(path, &e);
 #endif
         } else {
@@ -421,6 +489,11 @@ static rt_status write_outputs(const render_opts *r, char paths[][4096], const r
     }
     (void)cfg, (void)seed, (void)run, (void)timings;
     free(rgb);
+#ifdef RT_HAVE_EXR
+    free(planes);
+    free(names);
+    free(data);
+#endif
     return st;
 }
 
@@ -475,7 +548,7 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
 #ifdef RT_HAVE_GL
     if (r->gl && !r->frames_set) {
         rt_gl_render_run gr = {(rt_gl_platform)o->gl_platform, (uint32_t)(r->repeat_set ? r->repeat : 1u),
-                               r->tile_set ? (uint32_t)r->tile : 0u, o->quiet};
+                               r->tile_set ? (uint32_t)r->tile : 0u, o->quiet, r->aov_stats};
         return rt_gl_render_frames(&gr, accel, rdata, frame, img, stderr);
     }
     if (r->gl) {
@@ -518,6 +591,14 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         RtKernelData kd = rt_accel_kernel_data(accel);
         kd.render = &view;
         st = rt_cpu_render(b->cpu, &kd, frame, img);
+        /* after the timed frame, so the timings are the normal kernels' */
+        rt_cpu_images si = {0};
+        if (st == RT_OK && r->aov_stats)
+            st = rt_cpu_render_stats(b->cpu, &kd, frame, &si);
+        img->aov = si.aov;
+        img->aov_bounces = si.aov_bounces;
+        si.aov = NULL;
+        rt_cpu_images_free(&si);
     }
     (void)o, (void)moved, (void)deformed;
     return st;
@@ -678,6 +759,14 @@ int rt_cmd_render(int argc, char **argv)
         rt_json_printf(&stats, "], ");
         if (r.reference)
             rt_json_printf(&stats, "\"error\": %s, ", err.buf);
+        if (img.aov) {
+            uint64_t tg[3], ti[3];
+            rt_cpu_images_traced(&img, tg, ti);
+            rt_json_printf(&stats, "\"traced\": {\"gbuffer\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}, "
+                                   "\"indirect\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}}, ",
+                           (unsigned long long)tg[2], (unsigned long long)tg[0], (unsigned long long)tg[1],
+                           (unsigned long long)ti[2], (unsigned long long)ti[0], (unsigned long long)ti[1]);
+        }
         if (r.frames_set)
             rt_json_printf(&stats, "\"frames\": [%s], ", seq.buf ? seq.buf : "");
         rt_json_run_record(&stats, "render", o.threads, r.frames_set ? &cfg0 : &cfg);

@@ -7,6 +7,7 @@
 #include "rt_cpu.h"
 #include "rt_tile_pool.h"
 #include "rt_progress.h"
+#include "cpu_stats.h"
 #include "core/kernels/gbuffer.h"
 #include "core/kernels/indirect.h"
 #include "core/kernels/retrace.h"
@@ -71,6 +72,7 @@ void rt_cpu_images_free(rt_cpu_images *img)
 {
     if (img->upsampled != img->lowres)
         free(img->upsampled);
+    free(img->aov);
     free(img->gbuf);
     free(img->lowres);
     free(img->rows);
@@ -80,6 +82,7 @@ void rt_cpu_images_free(rt_cpu_images *img)
 
 /* A pass kernel that returns a float4 per pixel (all passes but the G-buffer). */
 typedef vec4 (*rt_vec4_kernel)(RT_KG kg, RtFrame f, uint x, uint y);
+typedef RtGBufferTexel (*rt_gbuffer_kernel)(RT_KG kg, RtFrame f, uint x, uint y);
 
 /* What every tile callback needs: the kernel data (pointing at this frame's images), the output
  * image of the running pass and, for float4 passes, its kernel. */
@@ -89,6 +92,7 @@ typedef struct pass_ctx {
     uint32_t out_width; /* row pitch of the pass's output, in pixels */
     void *out;
     rt_vec4_kernel kernel;
+    rt_gbuffer_kernel gbuffer; /* rt_gbuffer_pixel, or its statistics twin (cpu_stats.h) */
     rt_progress *progress;
     const char *name;
 } pass_ctx;
@@ -99,7 +103,7 @@ static void tile_gbuffer(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32
     RtGBufferTexel *out = c->out;
     for (uint32_t y = y0; y < y1; ++y)
         for (uint32_t x = x0; x < x1; ++x)
-            out[(size_t)y * c->out_width + x] = rt_gbuffer_pixel(c->kd, c->frame, x, y);
+            out[(size_t)y * c->out_width + x] = c->gbuffer(c->kd, c->frame, x, y);
 }
 
 static void tile_vec4(void *vc, uint32_t x0, uint32_t y0, uint32_t x1, uint32_t y1)
@@ -137,7 +141,7 @@ static double run_pass(rt_cpu_renderer *r, pass_ctx *c, rt_pass pass, uint32_t w
     return now_ms() - t0;
 }
 
-rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
+static rt_status render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame, int stats,
                         rt_cpu_images *out)
 {
     memset(out, 0, sizeof *out);
@@ -167,7 +171,11 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     } else {
         out->upsampled = out->lowres;
     }
-    if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s > 1u && !out->rows)) {
+    if (stats) {
+        out->aov_bounces = frame->bounces;
+        out->aov = calloc(full + lo * frame->bounces, 3 * sizeof *out->aov);
+    }
+    if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s > 1u && !out->rows) || (stats && !out->aov)) {
         rt_cpu_images_free(out);
         return rt_fail(RT_ERR_RUNTIME, "cpu renderer: out of memory for a %ux%u frame", w, h);
     }
@@ -178,17 +186,19 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     rd.lowres = out->lowres;
     rd.rows = out->rows;
     rd.upsampled = out->upsampled;
+    rd.aov = out->aov;
     RtKernelData k = *kd;
     k.render = &rd;
 
     rt_progress prog;
     rt_progress_begin(&prog, r->progress);
-    pass_ctx c = {&k, *frame, 0, NULL, NULL, &prog, NULL};
+    pass_ctx c = {&k, *frame, 0, NULL, NULL, stats ? rt_cpu_gbuffer_stats_pixel : rt_gbuffer_pixel, &prog, NULL};
     c.frame.tile_x0 = 0; /* the CPU passes absolute pixel coordinates */
     c.frame.tile_y0 = 0;
     double t0 = now_ms();
     out->pass_ms[RT_PASS_GBUFFER] = run_pass(r, &c, RT_PASS_GBUFFER, w, h, NULL, out->gbuf);
-    out->pass_ms[RT_PASS_INDIRECT] = run_pass(r, &c, RT_PASS_INDIRECT, lw, lh, rt_indirect_pixel, out->lowres);
+    out->pass_ms[RT_PASS_INDIRECT] = run_pass(r, &c, RT_PASS_INDIRECT, lw, lh,
+                                              stats ? rt_cpu_indirect_stats_pixel : rt_indirect_pixel, out->lowres);
     if (s > 1u) {
         out->pass_ms[RT_PASS_ROWS] = run_pass(r, &c, RT_PASS_ROWS, w, lh, rt_upsample_rows_pixel, out->rows);
         out->pass_ms[RT_PASS_COLS] = run_pass(r, &c, RT_PASS_COLS, w, h, rt_upsample_cols_pixel, out->upsampled);
@@ -201,4 +211,16 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     out->total_ms = now_ms() - t0;
     rt_progress_end(&prog);
     return RT_OK;
+}
+
+rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
+                        rt_cpu_images *out)
+{
+    return render(r, kd, frame, 0, out);
+}
+
+rt_status rt_cpu_render_stats(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
+                              rt_cpu_images *out)
+{
+    return render(r, kd, frame, 1, out);
 }

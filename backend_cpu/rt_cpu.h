@@ -43,7 +43,26 @@ typedef struct rt_cpu_images {
     vec4 *color;          /* width x height: linear radiance */
     double pass_ms[RT_PASS_COUNT]; /* wall time of each pass; 0 for a skipped pass */
     double total_ms;
+    /* a statistics frame only (rt_cpu_render_stats, rt_gl_renderer_render_stats), else NULL:
+     * core/kernels/stats_aov.h's records, width x height of the G-buffer pass, then lo_width x
+     * lo_height x aov_bounces of the indirect pass, RT_AOV_WORDS uints each */
+    uint32_t *aov;
+    uint32_t aov_bounces;
 } rt_cpu_images;
+
+/* The frame's totals of stats_aov.h's records (nodes, tris, rays: its RT_AOV_WORDS = 3 in the
+ * RT_AOV_* order, asserted in cpu_stats.c) for the G-buffer pass and the indirect pass: rays are
+ * the traced-ray counts of `--stats` and `gl-bench:`. */
+static inline void rt_cpu_images_traced(const rt_cpu_images *img, uint64_t gbuffer[3], uint64_t indirect[3])
+{
+    const uint64_t full = (uint64_t)img->width * img->height;
+    const uint64_t all = full + (uint64_t)img->lo_width * img->lo_height * img->aov_bounces;
+    for (int k = 0; k < 3; ++k)
+        gbuffer[k] = indirect[k] = 0;
+    for (uint64_t i = 0; img->aov && i < all; ++i)
+        for (int k = 0; k < 3; ++k)
+            (i < full ? gbuffer : indirect)[k] += img->aov[3 * i + (uint64_t)k];
+}
 
 typedef struct rt_cpu_renderer rt_cpu_renderer;
 
@@ -57,6 +76,11 @@ uint32_t rt_cpu_tile_size(const rt_cpu_renderer *r);
  * renderer sets its own. frame: from rt_frame.h (width, height, lo_*, scale 1, 2 or 4, ...). */
 rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
                         rt_cpu_images *out);
+/* The same frame through the G-buffer and indirect kernels compiled with RT_AOV_STATS
+ * (core/kernels/stats_aov.h, backend_cpu/cpu_stats.c): the same images, bit for bit, and
+ * out->aov. */
+rt_status rt_cpu_render_stats(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
+                              rt_cpu_images *out);
 void rt_cpu_images_free(rt_cpu_images *img);
 
 #endif

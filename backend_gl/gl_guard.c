@@ -26,6 +26,12 @@ rt_status rt_gl_guard_clear(rt_gl *gl)
         if (st == RT_OK)
             st = rt_gl_buffer_upload(gl, &gl->guard, 8u + 4u * RT_DBG_FOUND, 2u * sizeof zero[0], zero);
     }
+    if (st == RT_OK && gl->guard_aov) {
+        uint32_t *z = calloc(gl->guard_aov, sizeof *z);
+        st = z ? rt_gl_buffer_upload(gl, &gl->guard, 8u, 4u * gl->guard_aov, z)
+               : rt_fail(RT_ERR_RUNTIME, "GL: out of memory clearing the statistics records");
+        free(z);
+    }
     return st;
 }
 
@@ -77,5 +83,32 @@ rt_status rt_gl_guard_log_end(rt_gl *gl)
 {
     rt_gl_buffer_destroy(gl, &gl->guard);
     gl->guard_log = 0;
+    gl->guard_aov = 0;
     return rt_gl_guard_init(gl);
+}
+
+rt_status rt_gl_guard_aov_begin(rt_gl *gl, uint64_t words)
+{
+    const uint64_t bytes = 8u + 4u * words;
+    if (bytes > (uint64_t)gl->info.max_ssbo_block_size)
+        return rt_fail(RT_ERR_RUNTIME, "GL: the statistics records (%.1f MiB) exceed the driver's storage block size; "
+                                       "use a smaller --size or --backend cpu", (double)bytes / 1048576.0);
+    const uint32_t init[2] = {0u, 2u}; /* cut, trips */
+    rt_gl_buffer_destroy(gl, &gl->guard);
+    rt_status st = rt_gl_buffer_create(gl, "statistics records", bytes, NULL, &gl->guard);
+    if (st == RT_OK)
+        st = rt_gl_buffer_upload(gl, &gl->guard, 0, sizeof init, init);
+    if (st != RT_OK) {
+        rt_gl_buffer_destroy(gl, &gl->guard);
+        rt_status again = rt_gl_guard_init(gl);
+        return again == RT_OK ? st : again;
+    }
+    gl->guard_aov = words;
+    rt_gl_buffer_bind(gl, &gl->guard, RT_GL_GUARD_BINDING);
+    return RT_OK;
+}
+
+rt_status rt_gl_guard_aov_read(rt_gl *gl, uint32_t *out, uint64_t words)
+{
+    return rt_gl_buffer_download(gl, &gl->guard, 8u, 4u * words, out);
 }

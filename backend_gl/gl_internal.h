@@ -16,6 +16,11 @@ rt_status rt_gl_guard_init(rt_gl *gl);
 rt_status rt_gl_guard_log_begin(rt_gl *gl, const uint32_t *head, uint32_t cap);
 rt_status rt_gl_guard_log_read(rt_gl *gl, uint32_t *head, uint32_t (*ev)[4], uint32_t n);
 rt_status rt_gl_guard_log_end(rt_gl *gl);
+/* The statistics records of core/kernels/stats_aov.h behind the guard's two words, words uints
+ * zeroed by every rt_gl_guard_clear (a frame the renderer redoes counts afresh); _end (the same
+ * as rt_gl_guard_log_end) makes it the plain guard again. */
+rt_status rt_gl_guard_aov_begin(rt_gl *gl, uint64_t words);
+rt_status rt_gl_guard_aov_read(rt_gl *gl, uint32_t *out, uint64_t words);
 
 struct rt_gl {
     rt_gl_provider provider;
@@ -31,6 +36,7 @@ struct rt_gl {
     int num_passes;
     rt_gl_buffer guard; /* core/kernels/loop_guard.h's b_loop_guard (gl_guard.c) */
     int guard_log;      /* the guard carries debug_log.h's step log */
+    uint64_t guard_aov; /* words of stats_aov.h's records the guard carries (0: none) */
     struct rt_gl_program *rays_prog[2]; /* shaders/rays.comp, closest and any hit (gl_rays.c) */
 };
 

@@ -66,6 +66,11 @@ struct rt_gl_renderer {
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
     uint64_t uploaded;         /* bytes sent to the GPU since the last rt_gl_renderer_take_uploaded */
     char defines[256];         /* a variant's defines before every program's own (gl_debug.c) */
+    /* core/kernels/stats_aov.h's programs (gbuffer, indirect, indirect with RT_INDIRECT_NEE 1),
+     * made for the first statistics frame; aov_on: the frame running uses them */
+    rt_gl_program *aov_prog[3];
+    GLint aov_range[3];
+    int aov_on;
     int progress_on;           /* rt_gl_renderer_set_progress */
     rt_progress bar;
     char bar_pass[64];
@@ -153,6 +158,8 @@ void rt_gl_renderer_release(rt_gl_renderer *r)
     for (int p = 0; p < RT_PASS_COUNT; ++p)
         rt_gl_program_release(r->prog[p]);
     rt_gl_program_release(r->prog_nee);
+    for (int i = 0; i < 3; ++i)
+        rt_gl_program_release(r->aov_prog[i]);
     free(r);
 }
 
@@ -356,7 +363,7 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     progress_grid(r, &d, g_pass_name[p]);
     rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[p]);
     if (st == RT_OK)
-        st = rt_gl_dispatch_run(r->gl, r->prog[p], &d);
+        st = rt_gl_dispatch_run(r->gl, r->aov_on && p == RT_PASS_GBUFFER ? r->aov_prog[0] : r->prog[p], &d);
     if (st == RT_OK)
         st = rt_gl_timer_end(r->gl);
     return st;
@@ -390,6 +397,9 @@ static rt_status run_paths(rt_gl_renderer *r, rt_pass pass, rt_gl_program *prog,
 static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
 {
     const int nee = (f->flags & RT_FRAME_NEE) != 0u;
+    if (r->aov_on)
+        return run_paths(r, RT_PASS_INDIRECT, r->aov_prog[1 + nee], r->aov_range[1 + nee], f->lo_width, f->lo_height,
+                         f->spp);
     return run_paths(r, RT_PASS_INDIRECT, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT],
                      nee ? r->sample_range_nee : r->sample_range, f->lo_width, f->lo_height, f->spp);
 }
@@ -423,6 +433,21 @@ static rt_status download(rt_gl_renderer *r, int b, uint64_t offset, void **dst,
     if (!*dst)
         return rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory reading back the %s", g_buf_names[b]);
     return rt_gl_buffer_download(r->gl, &r->buf[b], offset, bytes, *dst);
+}
+
+/* rt_cpu_images_free's work (the GL library calls nothing in backend_cpu) */
+static void free_images(rt_cpu_images *out)
+{
+    if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
+        out->upsampled = out->lowres;
+    free(out->gbuf);
+    free(out->lowres);
+    free(out->rows);
+    if (out->upsampled != out->lowres)
+        free(out->upsampled);
+    free(out->color);
+    free(out->aov);
+    memset(out, 0, sizeof *out);
 }
 
 rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
@@ -550,18 +575,66 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
         out->upsampled = out->lowres;
     if (st == RT_OK)
         st = download(r, BUF_IMAGES, (uint64_t)r->bases.color * v4, (void **)&out->color, full * v4);
+    if (st != RT_OK)
+        free_images(out);
+    return st;
+}
+
+/* A statistics program (stats_aov.h) of pass p: slot 0 gbuffer, 1 and 2 indirect without and
+ * with the light samples. */
+static rt_status make_aov_program(rt_gl_renderer *r, int slot)
+{
+    if (r->aov_prog[slot])
+        return RT_OK;
+    static const char *const own[3] = {"#define RT_AOV_STATS 1\n", "#define RT_AOV_STATS 1\n#define RT_INDIRECT_NEE 0\n",
+                                       "#define RT_AOV_STATS 1\n#define RT_INDIRECT_NEE 1\n"};
+    int n = 0;
+    rt_status st = make_program(r, g_pass_entry[slot ? RT_PASS_INDIRECT : RT_PASS_GBUFFER], own[slot], &r->aov_prog[slot]);
+    if (st == RT_OK)
+        st = rt_gl_layout_check(r->aov_prog[slot], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
+    r->layouts_checked += n;
+    if (st == RT_OK && slot && (r->aov_range[slot] = rt_glt.GetUniformLocation(r->aov_prog[slot]->id, "rt_sample_range")) < 0)
+        st = rt_fail(RT_ERR_RUNTIME, "GL renderer: shaders/indirect.comp has no uniform rt_sample_range");
     if (st != RT_OK) {
-        if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
-            out->upsampled = out->lowres;
-        free(out->gbuf);
-        free(out->lowres);
-        free(out->rows);
-        if (out->upsampled != out->lowres)
-            free(out->upsampled);
-        free(out->color);
-        memset(out, 0, sizeof *out);
+        rt_gl_program_release(r->aov_prog[slot]);
+        r->aov_prog[slot] = NULL;
     }
     return st;
+}
+
+rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out)
+{
+    memset(out, 0, sizeof *out);
+    if (r->defines[0])
+        return rt_fail(RT_ERR_INPUT, "GL renderer: statistics frames need the normal programs, not a variant");
+    const int nee = (frame->flags & RT_FRAME_NEE) != 0u;
+    rt_status st = make_aov_program(r, 0);
+    if (st == RT_OK)
+        st = make_aov_program(r, 1 + nee);
+    const uint64_t words = 3u * ((uint64_t)frame->width * frame->height +
+                                 (uint64_t)frame->lo_width * frame->lo_height * frame->bounces);
+    uint32_t *aov = st == RT_OK ? malloc(words ? 4u * words : 1u) : NULL;
+    if (st == RT_OK && !aov)
+        st = rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory for the statistics records");
+    if (st == RT_OK)
+        st = rt_gl_guard_aov_begin(r->gl, words);
+    if (st == RT_OK) {
+        r->aov_on = 1;
+        st = rt_gl_renderer_render(r, frame, out, NULL);
+        r->aov_on = 0;
+        if (st == RT_OK)
+            st = rt_gl_guard_aov_read(r->gl, aov, words);
+        rt_status end = rt_gl_guard_log_end(r->gl);
+        st = st == RT_OK ? end : st;
+    }
+    if (st != RT_OK) {
+        free(aov);
+        free_images(out);
+        return st;
+    }
+    out->aov = aov;
+    out->aov_bounces = frame->bounces;
+    return RT_OK;
 }
 
 /* ------------------------------------------------------------------ the CLI's frame loop */
@@ -575,6 +648,23 @@ static double median(double *v, uint32_t n)
 {
     qsort(v, n, sizeof *v, cmp_double);
     return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
+}
+
+/* The first pass image in which b differs from a (bits), or NULL. */
+static const char *images_differ(const rt_cpu_images *a, const rt_cpu_images *b)
+{
+    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
+    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
+        return "G-buffer";
+    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
+        return "indirect";
+    if (a->rows && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
+        return "rows";
+    if (memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
+        return "upsampled";
+    if (memcmp(a->color, b->color, full * sizeof *a->color))
+        return "colour";
+    return NULL;
 }
 
 rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel,
@@ -608,6 +698,20 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                 samples[(size_t)p * counted + (frames == 1u ? 0u : i - 1u)] =
                     p < RT_PASS_COUNT ? ms[p] : rt_gl_renderer_last_wall_ms(r);
     }
+    if (st == RT_OK && run->stats) {
+        rt_cpu_images si;
+        st = rt_gl_renderer_render_stats(r, frame, &si);
+        const char *differs = st == RT_OK ? images_differ(out, &si) : NULL;
+        if (differs)
+            st = rt_fail(RT_ERR_RUNTIME, "GL renderer: the statistics programs' %s image differs from the normal "
+                                         "programs' (core/kernels/stats_aov.h must not change an image)", differs);
+        if (st == RT_OK) {
+            out->aov = si.aov;
+            out->aov_bounces = si.aov_bounces;
+            si.aov = NULL;
+        }
+        free_images(&si);
+    }
     if (st == RT_OK) {
         double total = 0.0;
         for (int p = 0; p < RT_PASS_COUNT; ++p) {
@@ -628,6 +732,8 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
         const double primary = (double)frame->width * frame->height;
         const double bounce = (double)lo_hits * frame->spp * frame->bounces;
         const double g = out->pass_ms[RT_PASS_GBUFFER], ind = out->pass_ms[RT_PASS_INDIRECT];
+        uint64_t traced_g[3], traced_i[3];
+        rt_cpu_images_traced(out, traced_g, traced_i);
         if (report && !run->quiet) {
             const rt_gl_info *info = rt_gl_get_info(gl);
             fprintf(report, "render: GL %s (%s), %s; %u frame%s%s\n", info->renderer, info->version,
@@ -643,10 +749,20 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                     chunk, chunk == 1u ? "" : "s");
             fprintf(report, "gl-bench: frames %u gbuffer_ms %.4f indirect_ms %.4f rows_ms %.4f cols_ms %.4f "
                             "compose_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu "
-                            "frame_ms %.4f timer %s spp_per_dispatch %u\n",
+                            "frame_ms %.4f timer %s spp_per_dispatch %u",
                     counted, out->pass_ms[0], out->pass_ms[1], out->pass_ms[2], out->pass_ms[3],
                     out->pass_ms[4], primary, bounce, (unsigned long long)rt_gl_renderer_scene_bytes(r), wall,
                     rt_gl_timer_uses_wall(gl) ? "wall" : "query", chunk);
+            /* from the untimed statistics frame: rays traced, not issued */
+            if (out->aov)
+                fprintf(report, " gbuffer_traced %llu indirect_traced %llu", (unsigned long long)traced_g[2],
+                        (unsigned long long)traced_i[2]);
+            fprintf(report, "\n");
+            if (out->aov)
+                fprintf(report, "render: traced (one statistics frame) gbuffer %llu rays, %.1f Mrays/s; indirect %llu "
+                                "rays, %.1f Mrays/s\n",
+                        (unsigned long long)traced_g[2], g > 0.0 ? (double)traced_g[2] / (g * 1e3) : 0.0,
+                        (unsigned long long)traced_i[2], ind > 0.0 ? (double)traced_i[2] / (ind * 1e3) : 0.0);
         }
     }
     free(samples);

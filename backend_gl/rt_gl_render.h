@@ -72,6 +72,13 @@ uint64_t rt_gl_renderer_scene_bytes(const rt_gl_renderer *r);
 rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
                                 double pass_ms[RT_PASS_COUNT]);
 
+/* The same frame through the G-buffer and indirect programs compiled with RT_AOV_STATS
+ * (core/kernels/stats_aov.h; compiled on the first call): the same images, bit for bit, and
+ * out->aov, the records behind the loop guard's words at binding 15 for this frame. Untimed:
+ * pass_ms are those of the statistics programs. Not on a variant renderer (the step log's
+ * array and the records cannot share the binding). */
+rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out);
+
 /* Host time of the last rt_gl_renderer_render's passes (submission to the GPU's finish, reads
  * back excluded): the check that the per-pass times add up. */
 double rt_gl_renderer_last_wall_ms(const rt_gl_renderer *r);
@@ -84,12 +91,17 @@ uint32_t rt_gl_renderer_spp_per_dispatch(const rt_gl_renderer *r);
  * then 'frames' frames (frames > 1: the first is a warm-up, not counted; out->pass_ms are the
  * per-pass medians of the others), the last frame's images in out. Unless quiet, a summary goes
  * to 'report': the GL renderer, the per-pass medians and the primary and bounce Mrays/s, plus
- * one machine-readable line starting with "gl-bench:". */
+ * one machine-readable line starting with "gl-bench:" (with run->stats also gbuffer_traced and
+ * indirect_traced: the rays the passes traced, stats_aov.h's totals). */
 typedef struct rt_gl_render_run {
     rt_gl_platform platform;
     uint32_t frames; /* >= 1 */
     uint32_t tile;   /* 0: default */
     int quiet;
+    /* 1: after the timed frames one untimed statistics frame (rt_gl_renderer_render_stats), whose
+     * images must equal the last timed frame's: its records in out->aov, its traced rays per pass
+     * in the report (the timing stays the normal programs') */
+    int stats;
 } rt_gl_render_run;
 
 rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel,

@@ -82,6 +82,9 @@ static rt_status write_exr(const char *path, const char *file, const rt_exr_imag
             EXR_TRY(exr_add_channel(f, part, g_channels[i].name, g_channels[i].type,
                                     g_channels[i].percept, 1, 1),
                     "add channel");
+    for (uint32_t i = 0; i < img->num_planes; ++i)
+        EXR_TRY(exr_add_channel(f, part, img->planes[i].name, EXR_PIXEL_UINT, EXR_PERCEPTUALLY_LINEAR, 1, 1),
+                "add channel");
     for (uint32_t i = 0; i < img->num_attrs; ++i)
         EXR_TRY(exr_attr_set_string(f, part, img->attrs[i].name, img->attrs[i].value),
                 "set attribute");
@@ -101,6 +104,18 @@ static rt_status write_exr(const char *path, const char *file, const rt_exr_imag
         for (int16_t c = 0; c < enc.channel_count; ++c) {
             exr_coding_channel_info_t *ch = &enc.channels[c];
             const exr_src *src = find_src(ch->channel_name);
+            if (!src) { /* one of the caller's planes */
+                const uint32_t *data = NULL;
+                for (uint32_t i = 0; i < img->num_planes && !data; ++i)
+                    if (strcmp(img->planes[i].name, ch->channel_name) == 0)
+                        data = img->planes[i].data;
+                ch->user_pixel_stride = 4;
+                ch->user_line_stride = 4 * (int32_t)img->width;
+                ch->user_bytes_per_element = 4;
+                ch->user_data_type = (uint16_t)EXR_PIXEL_UINT;
+                ch->encode_from_ptr = (const uint8_t *)(data + (size_t)cinfo.start_y * img->width);
+                continue;
+            }
             const uint8_t *base = src->gbuf ? (const uint8_t *)img->gbuf : (const uint8_t *)img->color;
             int32_t stride = src->gbuf ? (int32_t)sizeof(RtGBufferTexel) : (int32_t)sizeof(vec4);
             ch->user_pixel_stride = stride;

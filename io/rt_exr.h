@@ -7,6 +7,7 @@
  *   normal.X normal.Y normal.Z  world-space shading normal facing the camera ray (miss: 0)
  *   depth.Z                     the camera ray's t, view-space depth (miss: +inf)
  *   id.instance id.primitive    uint32 ids of the primary hit (miss: 0xFFFFFFFF)
+ *   the caller's planes         uint32 (render --aov-stats: stats.*), names not among the above
  * plus string attributes given by the caller (configuration, seed, run record, pass timings).
  * The file is written under a temporary name in the same directory and renamed, so a reader never
  * sees a partial file and an earlier file of that name survives a crash. */
@@ -21,12 +22,20 @@ typedef struct rt_exr_attr {
     const char *value;
 } rt_exr_attr;
 
+/* An extra uint32 channel (render --aov-stats: stats.*), width x height values. */
+typedef struct rt_exr_plane {
+    const char *name;
+    const uint32_t *data;
+} rt_exr_plane;
+
 typedef struct rt_exr_image {
     uint32_t width, height;
     const vec4 *color;           /* width x height, .w ignored */
     const RtGBufferTexel *gbuf;  /* width x height, or NULL: no AOV channels */
     const rt_exr_attr *attrs;
     uint32_t num_attrs;
+    const rt_exr_plane *planes;  /* may be NULL */
+    uint32_t num_planes;
 } rt_exr_image;
 
 rt_status rt_exr_write(const char *path, const rt_exr_image *img);

@@ -8,6 +8,7 @@
 #include "traverse.h"
 #include "camera.h"
 #include "material.h"
+#include "stats_aov.h"
 
 RT_FN RtGBufferTexel rt_gbuffer_miss(RtFrame f)
 {
@@ -44,12 +45,9 @@ RT_FN RtHit rt_gbuffer_hit(RtGBufferTexel g)
 RT_FN RtGBufferTexel rt_gbuffer_pixel(RT_KG kg, RtFrame f, uint x, uint y)
 {
     RtRay ray = rt_camera_ray(f, x, y);
-    RtTraceStats st;
-    st.nodes = 0u;
-    st.boxes = 0u;
-    st.tris = 0u;
-    st.rays = 0u;
+    RtTraceStats st = rt_aov_zero();
     RtHit hit = rt_trace_closest(kg, ray, RT_REF(st));
+    rt_aov_gbuffer(kg, f, x, y, st);
     RtGBufferTexel g = rt_gbuffer_miss(f);
     if (hit.inst == RT_INVALID_ID)
         return g;

@@ -52,6 +52,7 @@
 #include "spawn.h"
 #include "gbuffer.h"
 #include "light.h"
+#include "stats_aov.h"
 
 /* RT_INDIRECT_NEE (default 1): 0 compiles the light samples out. The GL backend builds the pass
  * that way for frames without RT_FRAME_NEE (and a second program only when one has it): with
@@ -89,11 +90,6 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
 #else
     bool nee = false;
 #endif
-    RtTraceStats st;
-    st.nodes = 0u;
-    st.boxes = 0u;
-    st.tris = 0u;
-    st.rays = 0u;
     vec3 sum = make_vec3(acc.x, acc.y, acc.z);
     for (uint s = s_begin; s < s_end; ++s) {
         RtShadePoint sp = sp0;
@@ -103,6 +99,7 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
         vec3 thr = make_vec3(1.0f, 1.0f, 1.0f);
         vec3 radiance = make_vec3(0.0f, 0.0f, 0.0f);
         for (uint b = 0u; b < f.bounces; ++b) {
+            RtTraceStats st = rt_aov_zero(); /* what vertex b traces (stats_aov.h) */
             if (nee) {
                 vec3 c = rt_nee_sample(kg, f, sp, wo, pixel, s, b, RT_REF(st));
                 if (b == 0u)
@@ -118,10 +115,13 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
                 w = make_vec3(rt_div(w.x, demod.x), rt_div(w.y, demod.y), rt_div(w.z, demod.z));
             thr = v3_mul(thr, w);
             RT_PATH_SCATTER(s, b, sp, ul, bs, w, thr);
-            if (!(v3_max_comp(thr) > 0.0f))
+            if (!(v3_max_comp(thr) > 0.0f)) {
+                rt_aov_vertex(kg, f, pixel, b, st);
                 break;
+            }
             RtRay ray = rt_spawn_ray(sp.pos, sp.err, sp.ng, bs.dir);
             RtHit hit = rt_trace_spawned(kg, ray, from_inst, from_prim, RT_REF(st));
+            rt_aov_vertex(kg, f, pixel, b, st);
             if (hit.inst == RT_INVALID_ID) {
                 radiance = v3_add(radiance, v3_mul(thr, env));
                 RT_PATH_SEGMENT(s, b, ray, hit, env, radiance);

@@ -17,15 +17,25 @@
 #define RT_KERNELS_LOOP_GUARD_H
 /* words of debug_log.h's header (its RT_DBG_* indices), so the events start at byte 128 */
 #define RT_DBG_HEAD_WORDS 30u
+#ifndef RT_AOV_STATS
+#define RT_AOV_STATS 0
+#endif
 #ifdef RT_GLSL
-/* with RT_DEBUG_LOG the step log (debug_log.h) follows the two words: its own binding would be a
- * 17th storage block in the next-event indirect pass */
+#if defined(RT_DEBUG_LOG) && RT_AOV_STATS
+#error "RT_DEBUG_LOG and RT_AOV_STATS both need the open-ended array after the guard's words"
+#endif
+/* with RT_DEBUG_LOG the step log (debug_log.h), with RT_AOV_STATS the statistics records
+ * (stats_aov.h) follow the two words: their own binding would be a 17th storage block in the
+ * next-event indirect pass */
 layout(std430, binding = 15) coherent buffer RtLoopGuardBuf {
     uint cut;
     uint trips;
 #ifdef RT_DEBUG_LOG
     uint dbg[RT_DBG_HEAD_WORDS];
     uvec4 dbg_ev[];
+#endif
+#if RT_AOV_STATS
+    uint aov[]; /* stats_aov.h's records */
 #endif
 } b_loop_guard;
 

@@ -173,6 +173,8 @@ layout(std430, binding = 13) readonly buffer RtConstsBuf { RtFrame b_frame; RtBu
 #define RT_LOWRES(kg, i) b_images[b_bases.lowres + (i)]
 #define RT_ROWS(kg, i) b_images[b_bases.rows + (i)]
 #define RT_UPSAMPLED(kg, i) b_images[b_bases.upsampled + (i)]
+/* stats_aov.h's records, behind loop_guard.h's two words (declared only with RT_AOV_STATS) */
+#define RT_AOV_STAT(kg, i) b_loop_guard.aov[(i)]
 /* b_emitters (binding 14) is declared in light.h: std430 blocks count against a program's 16
  * shader storage blocks (llvmpipe's and NVIDIA's GL_MAX_COMPUTE_SHADER_STORAGE_BLOCKS) even
  * unused, and only the indirect pass needs it. */
@@ -192,6 +194,7 @@ typedef struct RtRenderData {
     const vec4 *lowres;
     const vec4 *rows;
     const vec4 *upsampled;
+    uint *aov; /* stats_aov.h's records, written by kernels compiled with RT_AOV_STATS; else NULL */
 } RtRenderData;
 #define RT_MATERIAL(kg, i) ((kg)->render->materials[(i)])
 #define RT_INST_MATERIAL(kg, i) ((kg)->render->inst_materials[(i)])
@@ -206,6 +209,7 @@ typedef struct RtRenderData {
 #define RT_LOWRES(kg, i) ((kg)->render->lowres[(i)])
 #define RT_ROWS(kg, i) ((kg)->render->rows[(i)])
 #define RT_UPSAMPLED(kg, i) ((kg)->render->upsampled[(i)])
+#define RT_AOV_STAT(kg, i) ((kg)->render->aov[(i)])
 #define RT_EMITTER(kg, i) ((kg)->render->emitters[(i)])
 
 RT_STATIC_ASSERT(sizeof(vec4) == 16, "vec4 is std430's vec4");
