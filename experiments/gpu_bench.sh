@@ -137,11 +137,14 @@ run() {
         echo
         echo "Times are GL timestamp queries around each pass; 'sum' is their sum and 'frame' the host's time from"
         echo "the first dispatch to the GPU's finish of the last (readback excluded): the check that the passes add up."
-        echo "Mrays/s: primary = pixels / gbuffer (G-buffer shading included); bounce = the bounce rays"
-        echo "issued at most (low-res hit pixels x spp x bounces; paths that leave the scene stop early) / indirect."
+        echo "Grays/s: rays traced (traversal queries on usable rays, self-hit re-queries and --nee shadow rays"
+        echo "included), counted by one more, untimed frame through the statistics programs (\`render --aov-stats\`,"
+        echo "the gl-bench line's gbuffer_traced / indirect_traced), / that pass's GPU time (the normal programs';"
+        echo "G-buffer shading included). 'traced / issued' = bounce rays traced / the old upper bound (low-res hit"
+        echo "pixels x spp x bounces), which this table showed as 'bounce Mrays/s (<=)' before."
         echo
-        echo "| scene | triangles | spp | scale | gbuffer | indirect | rows | cols | compose | sum | frame | primary Mrays/s | bounce Mrays/s (<=) |"
-        echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        echo "| scene | triangles | spp | scale | gbuffer | indirect | rows | cols | compose | sum | frame | primary Grays/s | bounce Grays/s | traced / issued |"
+        echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     } >>"$md"
     scenes=${RT_BENCH_SCENES:-$(cd "$dist/scenes" && find . -name '*.glb' -o -name '*.gltf' | sed 's|^\./||' | sort)}
     for spp in ${RT_BENCH_SPP:-1 16}; do
@@ -149,7 +152,7 @@ run() {
         for scale in 1 2; do
             n=$frames; [ "$spp" = 1 ] || n=$frames16
             if ! "$rt" render "$(scene_path "$s")" --backend gl --gl-platform egl --size "$size" --spp $spp \
-                --bounces 2 --indirect-scale $scale --repeat "$n" --stats "$tmp/st.json" \
+                --bounces 2 --indirect-scale $scale --repeat "$n" --stats "$tmp/st.json" --aov-stats \
                 >"$tmp/r.log" 2>&1; then
                 echo "| $s | | $spp | $scale | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
                 continue
@@ -158,10 +161,11 @@ run() {
             grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc=$scale -v spp=$spp '{
                 for (i = 2; i < NF; i += 2) v[$i] = $(i + 1)
                 tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["compose_ms"]
-                printf "| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f |\n", s, t, spp, sc,
-                    v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["compose_ms"], tot, v["frame_ms"],
-                    (v["gbuffer_ms"] > 0 ? v["primary_rays"] / (v["gbuffer_ms"] * 1e3) : 0),
-                    (v["indirect_ms"] > 0 ? v["bounce_rays_max"] / (v["indirect_ms"] * 1e3) : 0) }' >>"$md"
+                printf "| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", s, t, spp,
+                    sc, v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["compose_ms"], tot, v["frame_ms"],
+                    (v["gbuffer_ms"] > 0 ? v["gbuffer_traced"] / (v["gbuffer_ms"] * 1e6) : 0),
+                    (v["indirect_ms"] > 0 ? v["indirect_traced"] / (v["indirect_ms"] * 1e6) : 0),
+                    (v["bounce_rays_max"] > 0 ? v["indirect_traced"] / v["bounce_rays_max"] : 0) }' >>"$md"
         done
     done
     done
@@ -171,20 +175,20 @@ run() {
         echo
         echo "## CPU backend: $cpu_size, 1 spp, 2 bounces, scale 1, black environment, $(nproc) threads (wall ms, one frame)"
         echo
-        echo "| scene | gbuffer | indirect | compose | primary Mrays/s | bounce Mrays/s (<=) |"
+        echo "| scene | gbuffer | indirect | compose | primary Mrays/s | bounce Mrays/s (traced, --aov-stats) |"
         echo "|---|---|---|---|---|---|"
     } >>"$md"
-    cw=${cpu_size%x*}
-    ch=${cpu_size#*x}
     for s in $ref_scenes; do
         "$rt" render "$(scene_path "$s")" --backend cpu --size "$cpu_size" --spp 1 --bounces 2 --indirect-scale 1 \
-            --quiet --stats "$tmp/c.json"
+            --quiet --stats "$tmp/c.json" --aov-stats
         g=$(json_num "$tmp/c.json" gbuffer_ms)
+        tg=$(sed -n 's/.*"gbuffer": {"rays": \([0-9]*\).*/\1/p' "$tmp/c.json")
+        ti=$(sed -n 's/.*"indirect": {"rays": \([0-9]*\).*/\1/p' "$tmp/c.json")
         i=$(json_num "$tmp/c.json" indirect_ms)
         c=$(json_num "$tmp/c.json" compose_ms)
-        awk -v s="$s" -v g="$g" -v i="$i" -v c="$c" -v n=$((cw * ch)) 'BEGIN {
-            printf "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", s, g, i, c, (g > 0 ? n / (g * 1e3) : 0),
-                (i > 0 ? 2 * n / (i * 1e3) : 0) }' >>"$md"
+        awk -v s="$s" -v g="$g" -v i="$i" -v c="$c" -v tg="$tg" -v ti="$ti" 'BEGIN {
+            printf "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", s, g, i, c, (g > 0 ? tg / (g * 1e3) : 0),
+                (i > 0 ? ti / (i * 1e3) : 0) }' >>"$md"
     done
     cat "$md"
     if [ -n "${OUT:-}" ]; then
