@@ -89,6 +89,13 @@ static const glsl_case k_cases[] = {
      "#define RT_TRACE_EVENT(kind, tree, node, extra) "
      "{ uint slot_ = atomicAdd(log_n, 1u); if (slot_ < 256u) log_ev[slot_] = uvec4(kind, tree, node, extra); }\n",
      TRAVERSE_BODY},
+    /* the statistics records behind the loop guard (render --aov-stats) */
+    {"stats_aov.h", "RT_AOV_STATS 1", "#define RT_AOV_STATS 1\n",
+     "RtTraceStats st = rt_aov_zero();\n"
+     "st.nodes = io[0]; st.tris = io[1]; st.rays = io[2];\n"
+     "rt_aov_gbuffer(RT_KG_NONE, b_frame, io[3], io[4], st);\n"
+     "rt_aov_vertex(RT_KG_NONE, b_frame, io[5], io[6], st);\n"
+     "io[7] = rt_aov_records(b_frame);\n"},
 };
 
 static char *read_all(FILE *f)
