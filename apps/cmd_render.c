@@ -461,7 +461,10 @@ static rt_status write_outputs(const render_opts *r, char paths[][4096], const r
     rt_exr_plane *planes = NULL;
     char (*names)[32] = NULL;
     uint32_t *data = NULL, num_planes = 0;
-    if (img->aov)
+    int any_exr = 0;
+    for (int i = 0; i < r->num_outputs; ++i)
+        any_exr |= rt_cli_is_exr(paths[i]);
+    if (img->aov && any_exr)
         st = stats_planes(img, &planes, &names, &data, &num_planes);
 #endif
     for (int i = 0; i < r->num_outputs && st == RT_OK; ++i) {
