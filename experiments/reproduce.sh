@@ -20,7 +20,8 @@ Writes DIR (default experiments/results/<UTC date>/, which must not exist) with
   figure11/           one scene at scale 2 with each --upsample mode (nearest, bilinear,
                       joint-bilateral, retrace), its reference and \`ropetrace diff\` of each
                       against it (text and difference map)
-  figure13/           nodes-visited heat maps (\`ropetrace depth --heatmap\`)
+  figure13/           nodes-visited heat maps (\`ropetrace depth --heatmap --colorbar\`) for the
+                      naive, binned and ploc builders
   figure14/           reference, the accelerated default and their difference map
 GL times (Table 2's GPU column) come only from a GPU machine: experiments/gpu_bench.sh there.
 The full run takes hours here (the references alone: 5-20 min; pareto.py about 2 hours);
@@ -91,7 +92,15 @@ for m in nearest bilinear joint-bilateral retrace; do
 done
 echo "reproduce: Figure 13" >&2
 mkdir "$out/figure13"
-"$exe" depth "$scene" --size "$size" --heatmap -o "$out/figure13/heatmap.png" >/dev/null
+# the paper's builders (one triangle a leaf) and today's default; each map scaled to its own
+# maximum, which its colour bar prints (also in maxima.txt)
+for b in "naive --max-leaf 1" "binned --max-leaf 1" "ploc --max-leaf 1" "ploc"; do
+    t=$(echo "$b" | sed 's/ --max-leaf /_leaf/')
+    # shellcheck disable=SC2086
+    msg=$("$exe" depth "$scene" --size "$size" --heatmap --colorbar --builder $b -o "$out/figure13/heatmap_$t.png" 2>&1) ||
+        { echo "reproduce.sh: figure 13, $b: $msg" >&2; exit 1; }
+    echo "$t: $msg" >>"$out/figure13/maxima.txt"
+done
 echo "reproduce: Figure 14" >&2
 mkdir "$out/figure14"
 cp "$ref" "$out/figure14/reference.exr"
@@ -104,8 +113,9 @@ cp "$ref" "$out/figure14/reference.exr"
     echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores;"
     echo "$("$exe" --version | tr '\n' ' ' | sed 's/ $//'); $(date -u '+%Y-%m-%d %H:%M UTC')$( [ "$quick" = 1 ] && echo '; --quick (small sizes: checks only)')."
     echo "Figures 11, 13, 14: $scene, $size, 2 bounces, --env 1,1,1, $spp spp, seed 1; reference"
-    echo "\`--indirect-scale 1 --spp $ref_spp --seed 1000\`. Figure 13 shows the default builder only"
-    echo "(\`ropetrace depth\` has no builder option yet)."
+    echo "\`--indirect-scale 1 --spp $ref_spp --seed 1000\`. Figure 13: naive, binned and ploc at one"
+    echo "triangle a leaf (the paper's trees) and the default (ploc, leaves of up to 4), the CPU's default"
+    echo "rope order; figure13/maxima.txt has each map's maximum."
     echo
     for f in figure11/nearest_diff.txt figure11/bilinear_diff.txt figure11/joint-bilateral_diff.txt \
         figure11/retrace_diff.txt figure14/diff.txt; do
