@@ -146,23 +146,6 @@ static void busiest(const RtKernelData *kd, const RtFrame *f, uint32_t *bx, uint
         }
 }
 
-/* The images of the step-log variant against the normal programs': the first differing pass. */
-static const char *variant_differs(const rt_cpu_images *a, const rt_cpu_images *b)
-{
-    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
-    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
-        return "gbuffer";
-    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
-        return "indirect";
-    if (a->scale > 1u && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
-        return "rows";
-    if (a->scale > 1u && memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
-        return "cols";
-    if (memcmp(a->color, b->color, full * sizeof *a->color))
-        return "compose";
-    return NULL;
-}
-
 int rt_cmd_compare(int argc, char **argv)
 {
     rt_cli_opts o;
@@ -278,7 +261,7 @@ int rt_cmd_compare(int argc, char **argv)
         backend_failed = st != RT_OK;
     }
     if (st == RT_OK) {
-        const char *pass = variant_differs(&gi, &di);
+        const char *pass = rt_cpu_images_differ(&gi, &di);
         if (pass)
             printf("step-log variant: its %s image DIFFERS from the normal programs'\n", pass);
         else

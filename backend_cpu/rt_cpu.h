@@ -82,5 +82,9 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
 rt_status rt_cpu_render_stats(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
                               rt_cpu_images *out);
 void rt_cpu_images_free(rt_cpu_images *img);
+/* The first pass image of b whose bits differ from a's (frames of one size and scale), as its
+ * pass name ("gbuffer", "indirect", "rows", "cols": the upsampled image, "compose"), or NULL.
+ * Shared by the checks that a debug or statistics variant leaves the images as they were. */
+const char *rt_cpu_images_differ(const rt_cpu_images *a, const rt_cpu_images *b);
 
 #endif

@@ -662,23 +662,6 @@ static double median(double *v, uint32_t n)
     return n % 2u ? v[n / 2u] : 0.5 * (v[n / 2u - 1u] + v[n / 2u]);
 }
 
-/* The first pass image in which b differs from a (bits), or NULL. */
-static const char *images_differ(const rt_cpu_images *a, const rt_cpu_images *b)
-{
-    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
-    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
-        return "G-buffer";
-    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
-        return "indirect";
-    if (a->rows && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
-        return "rows";
-    if (memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
-        return "upsampled";
-    if (memcmp(a->color, b->color, full * sizeof *a->color))
-        return "colour";
-    return NULL;
-}
-
 rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel,
                               const rt_render_data *rd, const RtFrame *frame, rt_cpu_images *out,
                               FILE *report)
@@ -713,7 +696,7 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
     if (st == RT_OK && run->stats) {
         rt_cpu_images si;
         st = rt_gl_renderer_render_stats(r, frame, &si);
-        const char *differs = st == RT_OK ? images_differ(out, &si) : NULL;
+        const char *differs = st == RT_OK ? rt_cpu_images_differ(out, &si) : NULL;
         if (differs)
             st = rt_fail(RT_ERR_RUNTIME, "GL renderer: the statistics programs' %s image differs from the normal "
                                          "programs' (core/kernels/stats_aov.h must not change an image)", differs);

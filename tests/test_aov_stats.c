@@ -14,6 +14,7 @@
  *            once (spawn.h): rays <= spp x (2 + nee); the frame traced some bounce rays.
  * ctest sets RT_GL_SPP_PER_DISPATCH=1, so the GL counts are summed over one dispatch per path. */
 #include "rt_test.h"
+#include "rt_test_scene.h"
 #include "backend_gl/rt_gl_render.h"
 #include "backend_cpu/rt_cpu.h"
 #include "core/rt_frame.h"
@@ -28,23 +29,6 @@ static rt_gl *g_gl;
 static rt_gl_renderer *g_r;
 static rt_cpu_renderer *g_cpu;
 
-/* The first pass image of b that differs from a's, or NULL. */
-static const char *images_differ(const rt_cpu_images *a, const rt_cpu_images *b)
-{
-    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
-    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
-        return "G-buffer";
-    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
-        return "indirect";
-    if (a->scale > 1u && memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
-        return "rows";
-    if (memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
-        return "upsampled";
-    if (memcmp(a->color, b->color, full * sizeof *a->color))
-        return "colour";
-    return NULL;
-}
-
 static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, uint32_t scale, int nee)
 {
     char path[1024], tag[160];
@@ -55,15 +39,10 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
         snprintf(path, sizeof path, "%s/scenes/%s", RT_SHARED_DIR, arg);
     snprintf(tag, sizeof tag, "%s %ux%u %u spp scale %u%s", arg, w, h, spp, scale, nee ? " nee" : "");
 
-    rt_scene *scene = NULL;
-    rt_accel *accel = NULL;
-    rt_render_data *rd = NULL;
-    REQUIRE(rt_scene_load(path, &scene) == RT_OK, "%s", rt_last_error());
-    rt_accel_desc ad;
-    memset(&ad, 0, sizeof ad);
-    ad.build = rt_build_desc_defaults(ad.build);
-    REQUIRE(rt_accel_build(scene, &ad, &accel) == RT_OK, "%s", rt_last_error());
-    REQUIRE(rt_render_data_build(scene, accel, &rd) == RT_OK, "%s", rt_last_error());
+    rt_scene *scene;
+    rt_accel *accel;
+    rt_render_data *rd;
+    rt_test_scene(path, &scene, &accel, &rd);
     if (nee) {
         REQUIRE(rt_render_data_add_emitters(rd, scene) == RT_OK, "%s", rt_last_error());
         REQUIRE(rd->num_emitters > 0, "%s: --nee on a scene without emitters tests nothing", arg);
@@ -94,9 +73,9 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
     REQUIRE(rt_gl_renderer_render_stats(g_r, &frame, &gls) == RT_OK, "%s", rt_last_error());
     REQUIRE(!cpu.aov && !gl.aov && cpus.aov && gls.aov, "%s: records only from the statistics frames", tag);
 
-    const char *d = images_differ(&cpu, &cpus);
+    const char *d = rt_cpu_images_differ(&cpu, &cpus);
     CHECK(!d, "%s: the CPU statistics kernels' %s image differs from the normal kernels'", tag, d);
-    d = images_differ(&gl, &gls);
+    d = rt_cpu_images_differ(&gl, &gls);
     CHECK(!d, "%s: the GL statistics programs' %s image differs from the normal programs'", tag, d);
     const size_t full = (size_t)w * h, lo = (size_t)frame.lo_width * frame.lo_height;
     CHECK(!memcmp(cpu.color, gl.color, full * sizeof *cpu.color), "%s: GL colour differs from the CPU's", tag);

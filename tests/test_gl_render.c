@@ -24,6 +24,7 @@
  *             = spp), llvmpipe's loop budget is spent and the guard must see it.
  * A failing scene writes CPU, GL and diff images (PPM) to RT_BINARY_DIR/gl_render_fail/. */
 #include "rt_test.h"
+#include "rt_test_scene.h"
 #include "backend_gl/rt_gl_render.h"
 #include "backend_cpu/rt_cpu.h"
 #include "core/rt_frame.h"
@@ -160,15 +161,10 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     if (g_retrace)
         strncat(tag, "_retrace", sizeof tag - strlen(tag) - 1);
 
-    rt_scene *scene = NULL;
-    rt_accel *accel = NULL;
-    rt_render_data *rd = NULL;
-    REQUIRE(rt_scene_load(path, &scene) == RT_OK, "%s", rt_last_error());
-    rt_accel_desc ad;
-    memset(&ad, 0, sizeof ad);
-    ad.build = rt_build_desc_defaults(ad.build);
-    REQUIRE(rt_accel_build(scene, &ad, &accel) == RT_OK, "%s", rt_last_error());
-    REQUIRE(rt_render_data_build(scene, accel, &rd) == RT_OK, "%s", rt_last_error());
+    rt_scene *scene;
+    rt_accel *accel;
+    rt_render_data *rd;
+    rt_test_scene(path, &scene, &accel, &rd);
     if (g_nee) {
         REQUIRE(rt_render_data_add_emitters(rd, scene) == RT_OK, "%s", rt_last_error());
         REQUIRE(rd->num_emitters > 0, "%s: --nee on a scene without emitters tests nothing", arg);

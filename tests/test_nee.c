@@ -19,6 +19,7 @@
 #include "core/rt_accel.h"
 #include "io/rt_io.h"
 #include "rt_test.h"
+#include "rt_test_scene.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -70,15 +71,10 @@ static void block_stats(const moments *m, uint32_t w, uint32_t n, uint32_t bx, u
 
 static void check_scene(const char *name, const char *path, uint32_t w, uint32_t h, uint32_t n)
 {
-    rt_scene *scene = NULL;
-    rt_accel *accel = NULL;
-    rt_render_data *rd = NULL;
-    REQUIRE(rt_scene_load(path, &scene) == RT_OK, "%s", rt_last_error());
-    rt_accel_desc ad;
-    memset(&ad, 0, sizeof ad);
-    ad.build = rt_build_desc_defaults(ad.build);
-    REQUIRE(rt_accel_build(scene, &ad, &accel) == RT_OK, "%s", rt_last_error());
-    REQUIRE(rt_render_data_build(scene, accel, &rd) == RT_OK, "%s", rt_last_error());
+    rt_scene *scene;
+    rt_accel *accel;
+    rt_render_data *rd;
+    rt_test_scene(path, &scene, &accel, &rd);
     REQUIRE(rt_render_data_add_emitters(rd, scene) == RT_OK, "%s", rt_last_error());
     REQUIRE(rd->num_emitters > 0, "%s: no emitters", name);
 
