@@ -14,7 +14,18 @@ if(TARGET ropetrace AND TARGET rt_backend_gl AND RT_WITH_EXR)
     add_test(NAME aov_stats_cli
              COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
                      ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_cli)
-    set_tests_properties(aov_stats_cli PROPERTIES ENVIRONMENT "${RT_AOV_ENV}" TIMEOUT 180)
+    # posed frames (issue 12 item 7: node counts equal on every pixel): a skinned mesh, its tree
+    # refit, and a rigid animation, its scene tree refit
+    add_test(NAME aov_stats_cli_cesiumman_t05
+             COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
+                     ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_cman ${RT_SHARED_DIR}/scenes/cesium_man/CesiumMan.glb
+                     --time 0.5)
+    add_test(NAME aov_stats_cli_truck_t06
+             COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
+                     ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_truck
+                     ${RT_SHARED_DIR}/scenes/cesium_milk_truck/CesiumMilkTruck.glb --time 0.6)
+    set_tests_properties(aov_stats_cli aov_stats_cli_cesiumman_t05 aov_stats_cli_truck_t06 PROPERTIES
+                         ENVIRONMENT "${RT_AOV_ENV}" TIMEOUT 180)
   endif()
 endif()
 if(TARGET ropetrace)

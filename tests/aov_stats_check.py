@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
-"""`render --aov-stats` through the CLI on both backends (builtin:cornell, 2 bounces, 2 spp, scale 2,
-the fixed rope order on both): usage: aov_stats_check.py ROPETRACE OIIOTOOL WORKDIR
+"""`render --aov-stats` through the CLI on both backends (2 bounces, 2 spp, scale 2, the fixed rope
+order on both): usage: aov_stats_check.py ROPETRACE OIIOTOOL WORKDIR [SCENE [RENDER OPTION...]]
+(default builtin:cornell; e.g. a shared scene posed with --time T: the per-pixel node counts of a
+posed frame, refit trees included, are the same on both backends)
 
   channels  each EXR has exactly stats.primary.{nodes,tris,rays} and stats.bounceK.* for K = 1..B;
             a render without --aov-stats has none and its --stats no "traced";
@@ -56,9 +58,10 @@ def read_stats(oiio, path, work):
 
 def main():
     exe, oiio, work = sys.argv[1:4]
+    scene = sys.argv[4] if len(sys.argv) > 4 else "builtin:cornell"
     os.makedirs(work, exist_ok=True)
-    base = ["render", "builtin:cornell", "--size", "%dx%d" % (W, H), "--spp", str(SPP), "--bounces", str(B),
-            "--indirect-scale", str(S), "--rope-order", "fixed"]
+    base = ["render", scene, "--size", "%dx%d" % (W, H), "--spp", str(SPP), "--bounces", str(B),
+            "--indirect-scale", str(S), "--rope-order", "fixed"] + sys.argv[5:]
     out = {}
     for be in ("cpu", "gl"):
         exr, js = os.path.join(work, be + ".exr"), os.path.join(work, be + ".json")
