@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# stack_traversal.sh [BUILD_DIR] SCENE RAYS [--flatten] - build experiments/stack_traversal.c
+# stack_traversal.sh [BUILD_DIR] SCENE RAYS [--flatten] [--parent] - build experiments/stack_traversal.c
 # against BUILD_DIR's libraries (default build/release, linked as ropetrace is) and run it: the
 # stack-ordered baseline's Mrays/s and boxes/ray on RAYS (traversal_rays.py's files), one thread.
 # Seconds per million rays.
