@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # stack_traversal.sh [BUILD_DIR] SCENE RAYS [--flatten] [--parent] - build experiments/stack_traversal.c
 # against BUILD_DIR's libraries (default build/release, linked as ropetrace is) and run it: the
-# stack-ordered baseline's Mrays/s and boxes/ray on RAYS (traversal_rays.py's files), one thread.
+# stack-ordered baseline's (--parent: Hapala's parent-pointer walk's) Mrays/s and boxes/ray on RAYS (traversal_rays.py's files), one thread.
 # Seconds per million rays.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
