@@ -164,12 +164,9 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     rt_scene *scene;
     rt_accel *accel;
     rt_render_data *rd;
-    rt_test_scene(path, &scene, &accel, &rd);
-    if (g_nee) {
-        REQUIRE(rt_render_data_add_emitters(rd, scene) == RT_OK, "%s", rt_last_error());
-        REQUIRE(rd->num_emitters > 0, "%s: --nee on a scene without emitters tests nothing", arg);
+    rt_test_scene(path, g_nee, &scene, &accel, &rd);
+    if (g_nee)
         printf("%s: %u emitters\n", arg, rd->num_emitters);
-    }
     REQUIRE(rt_gl_renderer_set_scene(g_r, accel, rd) == RT_OK, "%s", rt_last_error());
 
     rt_frame_options fo = rt_frame_options_default();

@@ -74,9 +74,7 @@ static void check_scene(const char *name, const char *path, uint32_t w, uint32_t
     rt_scene *scene;
     rt_accel *accel;
     rt_render_data *rd;
-    rt_test_scene(path, &scene, &accel, &rd);
-    REQUIRE(rt_render_data_add_emitters(rd, scene) == RT_OK, "%s", rt_last_error());
-    REQUIRE(rd->num_emitters > 0, "%s: no emitters", name);
+    rt_test_scene(path, 1, &scene, &accel, &rd);
 
     rt_frame_options fo = rt_frame_options_default();
     fo.width = w;
