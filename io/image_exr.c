@@ -172,9 +172,9 @@ static rt_status open_read(const char *path, exr_context_t *f)
     exr_result_t rv = exr_start_read(f, path, &init);
     if (rv != EXR_ERR_SUCCESS) {
         *f = NULL;
-        rt_status st = rv == EXR_ERR_FILE_ACCESS ? RT_ERR_RUNTIME : RT_ERR_INPUT;
-        return rt_fail(st, "%s: not a readable OpenEXR file: %s", path,
-                       exr_get_default_error_message(rv));
+        /* a missing or unreadable file the user named is bad input, as for scenes and PNGs (exit 2:
+         * `diff --fail-above` keeps exit 1 for "the images differ") */
+        return rt_fail(RT_ERR_INPUT, "%s: not a readable OpenEXR file: %s", path, exr_get_default_error_message(rv));
     }
     return RT_OK;
 }

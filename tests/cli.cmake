@@ -72,3 +72,13 @@ if(TARGET ropetrace)
                      ${CMAKE_BINARY_DIR}/cli_check/${check} ${check} ${RT_SHARED_DIR})
   endforeach()
 endif()
+# a missing EXR input is bad input (exit 2), as a missing scene or PNG is; exit 1 stays diff's
+# "the images differ"
+if(TARGET ropetrace AND RT_WITH_EXR)
+  set(RT_MISSING_EXR ${CMAKE_BINARY_DIR}/no_such_image.exr)
+  add_test(NAME cli_diff_missing_exr COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2 $<TARGET_FILE:ropetrace>
+           diff ${RT_MISSING_EXR} ${RT_MISSING_EXR})
+  add_test(NAME cli_render_reference_missing_exr COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2
+           $<TARGET_FILE:ropetrace> render builtin:cornell --size 8x8 --spp 1 --reference ${RT_MISSING_EXR}
+           -o ${CMAKE_BINARY_DIR}/cli_reference_missing.png)
+endif()
