@@ -2,10 +2,12 @@
 #include "rt_cli.h"
 #include "io/rt_io.h"
 #include "core/rt_anim.h"
+#include "core/rt_frame.h"
 #ifdef RT_HAVE_GL
 #include "backend_gl/rt_gl.h"
 #include "backend_gl/rt_glsl_source.h"
 #endif
+#include <ctype.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -89,6 +91,22 @@ int rt_cli_parse_uint(const char *cmd, const char *what, const char *s, unsigned
         return -1;
     }
     *out = v;
+    return 0;
+}
+
+int rt_cli_parse_pixel(const char *cmd, const char *s, unsigned long *x, unsigned long *y)
+{
+    const char *comma = strchr(s, ',');
+    char buf[64];
+    size_t n = comma ? (size_t)(comma - s) : 0;
+    if (!comma || n == 0 || n >= sizeof buf || !isdigit((unsigned char)s[0]) ||
+        !isdigit((unsigned char)comma[1]))
+        return rt_cli_usage(cmd, "--pixel: '%s' is not X,Y", s);
+    memcpy(buf, s, n);
+    buf[n] = 0;
+    if (rt_cli_parse_uint(cmd, "--pixel X", buf, 0, RT_FRAME_MAX_SIZE, x) ||
+        rt_cli_parse_uint(cmd, "--pixel Y", comma + 1, 0, RT_FRAME_MAX_SIZE, y))
+        return RT_EXIT_USAGE;
     return 0;
 }
 

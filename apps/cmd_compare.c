@@ -70,19 +70,10 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, compare_opts *c, co
         switch (ch) {
         case OPT_WORST: bad = rt_cli_parse_uint("compare", "--worst", optarg, 0, 1000, &c->worst); break;
         case OPT_SAMPLE: bad = rt_cli_parse_uint("compare", "--sample", optarg, 0, 1u << 20, &c->sample); break;
-        case OPT_PIXEL: {
-            char xs[32];
-            const char *comma = strchr(optarg, ',');
-            size_t n = comma ? (size_t)(comma - optarg) : 0;
-            if (!comma || n == 0 || n >= sizeof xs)
-                return rt_cli_usage("compare", "--pixel: '%s' is not X,Y", optarg);
-            memcpy(xs, optarg, n);
-            xs[n] = 0;
-            bad = rt_cli_parse_uint("compare", "--pixel X", xs, 0, RT_FRAME_MAX_SIZE, &c->x) ||
-                  rt_cli_parse_uint("compare", "--pixel Y", comma + 1, 0, RT_FRAME_MAX_SIZE, &c->y);
+        case OPT_PIXEL:
+            bad = rt_cli_parse_pixel("compare", optarg, &c->x, &c->y);
             c->have_pixel = 1;
             break;
-        }
         default: return RT_EXIT_USAGE; /* RT_OPT_BAD */
         }
         if (bad)

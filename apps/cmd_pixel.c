@@ -18,7 +18,6 @@
 #include "io/rt_exr.h"
 #endif
 
-#include <ctype.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -398,22 +397,6 @@ typedef struct pixel_opts {
     const char *compare;
 } pixel_opts;
 
-static int parse_pixel(const char *s, unsigned long *x, unsigned long *y)
-{
-    const char *comma = strchr(s, ',');
-    char buf[64];
-    size_t n = comma ? (size_t)(comma - s) : 0;
-    if (!comma || n == 0 || n >= sizeof buf || !isdigit((unsigned char)s[0]) ||
-        !isdigit((unsigned char)comma[1]))
-        return rt_cli_usage("pixel", "--pixel: '%s' is not X,Y", s);
-    memcpy(buf, s, n);
-    buf[n] = 0;
-    if (rt_cli_parse_uint("pixel", "--pixel X", buf, 0, RT_FRAME_MAX_SIZE, x) ||
-        rt_cli_parse_uint("pixel", "--pixel Y", comma + 1, 0, RT_FRAME_MAX_SIZE, y))
-        return RT_EXIT_USAGE;
-    return 0;
-}
-
 static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, const char **scene)
 {
     static const struct option opts[] = {RT_CLI_COMMON_OPTIONS,
@@ -438,7 +421,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, pixel_opts *p, cons
         int bad = 0;
         switch (c) {
         case OPT_PIXEL:
-            bad = parse_pixel(optarg, &p->x, &p->y);
+            bad = rt_cli_parse_pixel("pixel", optarg, &p->x, &p->y);
             p->have_pixel = 1;
             break;
         case OPT_SAMPLE:

@@ -169,6 +169,8 @@ int rt_cli_parse_uint(const char *cmd, const char *what, const char *s, unsigned
                       unsigned long hi, unsigned long *out);
 /* "WxH" */
 int rt_cli_parse_size(const char *cmd, const char *s, int *w, int *h);
+/* --pixel's "X,Y": two non-negative integers up to RT_FRAME_MAX_SIZE. Return 0 on success. */
+int rt_cli_parse_pixel(const char *cmd, const char *s, unsigned long *x, unsigned long *y);
 
 int rt_cli_default_threads(void);
 double rt_cli_now_us(void);
