@@ -70,17 +70,35 @@ def intersect(o, d, tri):
     return t, b1, b2
 
 
-def rays_vs_triangles(scene, extra, tag, min_hits):
-    """The hits of `rays SCENE EXTRA` (cpu, embree) against a brute force over `triangles SCENE EXTRA`."""
+def scene_triangles(scene, extra, tag):
+    """`triangles SCENE EXTRA` and their bounds (lo, hi per axis), or None (a failure) if there are none."""
     tri_path = os.path.join(work, tag + "_tris.bin")
     run(["triangles", scene, "-o", tri_path] + extra)
     tris = read_tris(tri_path)
     if not tris:
         fail("%s has no triangles" % scene)
-        return
-    rng = random.Random(12345)
+        return None
     lo = [min(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
     hi = [max(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
+    return tris, lo, hi
+
+
+def write_rays(rays, tag):
+    """The records as float32 ray files (ox oy oz dx dy dz tmin tmax), their path."""
+    rays_path = os.path.join(work, tag + "_rays.bin")
+    with open(rays_path, "wb") as f:
+        for r in rays:
+            f.write(struct.pack("<8f", *r))
+    return rays_path
+
+
+def rays_vs_triangles(scene, extra, tag, min_hits):
+    """The hits of `rays SCENE EXTRA` (cpu, embree) against a brute force over `triangles SCENE EXTRA`."""
+    st = scene_triangles(scene, extra, tag)
+    if not st:
+        return
+    tris, lo, hi = st
+    rng = random.Random(12345)
     ctr = [(lo[k] + hi[k]) / 2 for k in range(3)]
     rays = []
     # aimed at triangle centroids from points inside the room, plus random directions
@@ -95,10 +113,7 @@ def rays_vs_triangles(scene, extra, tag, min_hits):
         tmax = math.inf if i % 5 else rng.uniform(0.0, 2.0)
         rays.append(o + d + [0.0, tmax])
     rays = [[struct.unpack("<f", struct.pack("<f", x))[0] for x in r] for r in rays]
-    rays_path = os.path.join(work, tag + "_rays.bin")
-    with open(rays_path, "wb") as f:
-        for r in rays:
-            f.write(struct.pack("<8f", *r))
+    rays_path = write_rays(rays, tag)
     help_text = run(["rays", "--help"]).stdout
     backends = ["cpu"] + ([] if "not in this build" in help_text else ["embree"])
     for backend in backends:
@@ -156,25 +171,18 @@ def rays_cpu_vs_embree(scene, extra, tag):
     """`rays SCENE EXTRA` on the roped traversal and on Embree, over rays aimed at the triangles of
     `triangles SCENE EXTRA`: the same hit (prim, inst) wherever t is not a near tie, t within
     rays_vs_triangles' tolerance, misses alike. For scenes too large for the Python brute force."""
-    tri_path = os.path.join(work, tag + "_tris.bin")
-    run(["triangles", scene, "-o", tri_path] + extra)
-    tris = read_tris(tri_path)
-    if not tris:
-        fail("%s has no triangles" % scene)
+    st = scene_triangles(scene, extra, tag)
+    if not st:
         return
+    tris, lo, hi = st
     rng = random.Random(777)
-    lo = [min(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
-    hi = [max(t[k + 3 * a] for t in tris for a in range(3)) for k in range(3)]
     rays = []
     for i in range(400):
         o = [lo[k] + (hi[k] - lo[k]) * (-0.5 + 2.0 * rng.random()) for k in range(3)]
         t = tris[rng.randrange(len(tris))]
         c = [(t[k] + t[k + 3] + t[k + 6]) / 3 for k in range(3)]
         rays.append(o + [c[k] - o[k] for k in range(3)] + [0.0, math.inf])
-    rays_path = os.path.join(work, tag + "_rays.bin")
-    with open(rays_path, "wb") as f:
-        for r in rays:
-            f.write(struct.pack("<8f", *r))
+    rays_path = write_rays(rays, tag)
     if "not in this build" in run(["rays", "--help"]).stdout:
         print("rays %s: no Embree in this build, skipped" % scene)
         return
