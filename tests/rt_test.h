@@ -4,6 +4,7 @@
 #define RT_TEST_H
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int rt_test_failures;
 static int rt_test_checks;
@@ -56,6 +57,14 @@ static inline double rt_test_u01(unsigned long long *state)
             exit(1);                                                                              \
         }                                                                                         \
     } while (0)
+
+/* A refused input's message (rt_last_error) is one line that starts with the file's path; it is
+ * printed after the variant's name for the log. */
+static inline void rt_test_bad_file_message(const char *variant, const char *path, const char *msg)
+{
+    CHECK(msg && strstr(msg, path) == msg && !strchr(msg, '\n'), "%s: message '%s'", path, msg ? msg : "");
+    printf("%s -> %s\n", variant, msg ? msg : "");
+}
 
 static inline int rt_test_finish(const char *name)
 {

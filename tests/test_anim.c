@@ -243,9 +243,7 @@ static void check_generated(void)
         /* read as today without posing; refused where the animation is used */
         REQUIRE(rt_scene_load(path, &b) == RT_OK, "%s: %s", path, rt_last_error());
         CHECK(rt_anim_pose(b, 0, 0.5) == RT_ERR_INPUT, "%s posed", path);
-        const char *msg = rt_last_error();
-        CHECK(msg && strstr(msg, path) == msg && !strchr(msg, '\n'), "%s: message '%s'", path, msg ? msg : "");
-        printf("%s -> %s\n", variant_names[v], msg ? msg : "");
+        rt_test_bad_file_message(variant_names[v], path, rt_last_error());
         rt_scene_release(b);
     }
 }

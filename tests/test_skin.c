@@ -340,9 +340,7 @@ static void check_bad(void)
         if (st == RT_OK)
             st = rt_anim_pose(b, 0, 0.5);
         CHECK(st == RT_ERR_INPUT, "%s accepted", path);
-        const char *msg = rt_last_error();
-        CHECK(msg && strstr(msg, path) == msg && !strchr(msg, '\n'), "%s: message '%s'", path, msg ? msg : "");
-        printf("%s -> %s\n", variant_names[v], msg ? msg : "");
+        rt_test_bad_file_message(variant_names[v], path, rt_last_error());
         rt_scene_release(b);
     }
 }
