@@ -4,6 +4,7 @@
 #include "gl_internal.h"
 #include "rt_progress.h"
 #include "core/kernels/retrace.h"
+#include "core/kernels/stats_aov.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -623,9 +624,10 @@ rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, r
     rt_status st = make_aov_program(r, 0);
     if (st == RT_OK)
         st = make_aov_program(r, 1 + nee);
-    const uint64_t words = 3u * ((uint64_t)frame->width * frame->height +
-                                 (uint64_t)frame->lo_width * frame->lo_height * frame->bounces);
-    uint32_t *aov = st == RT_OK ? malloc(words ? 4u * words : 1u) : NULL;
+    /* rt_aov_records in 64 bits: the uint kernel function wraps for the largest frames */
+    const uint64_t words = (uint64_t)RT_AOV_WORDS * ((uint64_t)frame->width * frame->height +
+                                                     (uint64_t)frame->lo_width * frame->lo_height * frame->bounces);
+    uint32_t *aov = st == RT_OK ? malloc(words ? words * sizeof *aov : 1u) : NULL;
     if (st == RT_OK && !aov)
         st = rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory for the statistics records");
     if (st == RT_OK)
