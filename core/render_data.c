@@ -215,7 +215,10 @@ rt_status rt_render_data_build(const rt_scene *scene, const rt_accel *accel, rt_
     }
 
     free(mat_used);
-    free(mesh_used);
+    if (rd)
+        rd->mesh_used = mesh_used; /* rt_render_data_deformed_range asks it per frame */
+    else
+        free(mesh_used);
     free(mesh_textured);
     free(tex_map);
     if (st != RT_OK) {
@@ -381,10 +384,7 @@ int rt_render_data_deformed_range(const rt_render_data *rd, const rt_scene *scen
     if (!m->deform || a->num_vertices != m->num_vertices ||
         3ull * ((uint64_t)a->vertex_offset + m->num_vertices) > rd->num_positions)
         return 0;
-    int used = 0; /* an unused mesh has no vertices in rd (as rt_render_data_build decides) */
-    for (uint32_t i = 0; i < scene->num_instances && !used; ++i)
-        used = scene->instances[i].mesh == mi;
-    if (!used)
+    if (!rd->mesh_used[mi]) /* no instance places it: no vertices in rd */
         return 0;
     *pos = 3ull * a->vertex_offset;
     *npos = 3ull * m->num_vertices;
@@ -420,6 +420,7 @@ void rt_render_data_release(rt_render_data *rd)
     free(rd->textures);
     free(rd->texels);
     free(rd->mesh_attrs);
+    free(rd->mesh_used);
     free(rd->indices);
     free(rd->positions);
     free(rd->normals);

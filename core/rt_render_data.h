@@ -31,6 +31,8 @@ typedef struct rt_render_data {
     uint64_t num_texels;
     RtMeshAttr *mesh_attrs;
     uint32_t num_mesh_attrs;
+    uint8_t *mesh_used;       /* num_mesh_attrs: 1 if an instance places the mesh (only those have
+                                 vertices here); host-only, never uploaded */
     uint32_t *indices;
     uint64_t num_indices;
     float *positions;
