@@ -190,6 +190,15 @@ static int parse_double(const char *what, const char *s, double *out)
     return 0;
 }
 
+/* Some -o is an EXR (a sequence's pattern has its frames' extension). */
+static int any_exr_output(const render_opts *r)
+{
+    for (int i = 0; i < r->num_outputs; ++i)
+        if (rt_cli_is_exr(r->outputs[i]))
+            return 1;
+    return 0;
+}
+
 static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, const char **scene)
 {
     static const struct option opts[] = {
@@ -288,10 +297,7 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         return rt_cli_usage("render", "--reference compares one image; it does not go with --frames %lu", r->frames);
     if (r->aov_stats && r->frames_set)
         return rt_cli_usage("render", "--aov-stats is for one still frame; it does not go with --frames");
-    int any_exr = 0;
-    for (int i = 0; i < r->num_outputs; ++i)
-        any_exr |= rt_cli_is_exr(r->outputs[i]);
-    if (r->aov_stats && !any_exr && !r->stats)
+    if (r->aov_stats && !any_exr_output(r) && !r->stats)
         return rt_cli_usage("render", "--aov-stats writes EXR channels and --stats totals: give -o OUT.exr or --stats");
     ur = rt_cli_frame_check("render", &r->frame);
     if (ur)
@@ -461,10 +467,7 @@ static rt_status write_outputs(const render_opts *r, char paths[][4096], const r
     rt_exr_plane *planes = NULL;
     char (*names)[32] = NULL;
     uint32_t *data = NULL, num_planes = 0;
-    int any_exr = 0;
-    for (int i = 0; i < r->num_outputs; ++i)
-        any_exr |= rt_cli_is_exr(paths[i]);
-    if (img->aov && any_exr)
+    if (img->aov && any_exr_output(r))
         st = stats_planes(img, &planes, &names, &data, &num_planes);
 #endif
     for (int i = 0; i < r->num_outputs && st == RT_OK; ++i) {
