@@ -68,36 +68,6 @@ void rt_cpu_release(rt_cpu_renderer *r)
 uint32_t rt_cpu_threads(const rt_cpu_renderer *r) { return rt_tile_pool_threads(r->pool); }
 uint32_t rt_cpu_tile_size(const rt_cpu_renderer *r) { return r->tile; }
 
-void rt_cpu_images_free(rt_cpu_images *img)
-{
-    if (img->upsampled != img->lowres)
-        free(img->upsampled);
-    free(img->aov);
-    free(img->gbuf);
-    free(img->lowres);
-    free(img->rows);
-    free(img->color);
-    memset(img, 0, sizeof *img);
-}
-
-const char *rt_cpu_images_differ(const rt_cpu_images *a, const rt_cpu_images *b)
-{
-    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
-    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
-        return "gbuffer";
-    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
-        return "indirect";
-    /* at scale 1 there are no rows and the upsampled image is the indirect one */
-    if (a->scale > 1u && a->rows && b->rows &&
-        memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
-        return "rows";
-    if (a->scale > 1u && a->upsampled && b->upsampled && memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
-        return "cols";
-    if (memcmp(a->color, b->color, full * sizeof *a->color))
-        return "compose";
-    return NULL;
-}
-
 /* A pass kernel that returns a float4 per pixel (all passes but the G-buffer). */
 typedef vec4 (*rt_vec4_kernel)(RT_KG kg, RtFrame f, uint x, uint y);
 typedef RtGBufferTexel (*rt_gbuffer_kernel)(RT_KG kg, RtFrame f, uint x, uint y);

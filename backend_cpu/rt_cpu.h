@@ -7,6 +7,8 @@
 #ifndef RT_CPU_H
 #define RT_CPU_H
 #include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 #include "core/rt_error.h"
 #include "core/kernels/render_layout.h"
 
@@ -81,10 +83,39 @@ rt_status rt_cpu_render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
  * out->aov. */
 rt_status rt_cpu_render_stats(rt_cpu_renderer *r, const RtKernelData *kd, const RtFrame *frame,
                               rt_cpu_images *out);
-void rt_cpu_images_free(rt_cpu_images *img);
+/* Inline, like rt_cpu_images_traced: the GL backend fills and frees these images too and links
+ * nothing of backend_cpu. */
+static inline void rt_cpu_images_free(rt_cpu_images *img)
+{
+    if (img->upsampled != img->lowres)
+        free(img->upsampled);
+    free(img->aov);
+    free(img->gbuf);
+    free(img->lowres);
+    free(img->rows);
+    free(img->color);
+    memset(img, 0, sizeof *img);
+}
+
 /* The first pass image of b whose bits differ from a's (frames of one size and scale), as its
  * pass name ("gbuffer", "indirect", "rows", "cols": the upsampled image, "compose"), or NULL.
  * Shared by the checks that a debug or statistics variant leaves the images as they were. */
-const char *rt_cpu_images_differ(const rt_cpu_images *a, const rt_cpu_images *b);
+static inline const char *rt_cpu_images_differ(const rt_cpu_images *a, const rt_cpu_images *b)
+{
+    const size_t full = (size_t)a->width * a->height, lo = (size_t)a->lo_width * a->lo_height;
+    if (memcmp(a->gbuf, b->gbuf, full * sizeof *a->gbuf))
+        return "gbuffer";
+    if (memcmp(a->lowres, b->lowres, lo * sizeof *a->lowres))
+        return "indirect";
+    /* at scale 1 there are no rows and the upsampled image is the indirect one */
+    if (a->scale > 1u && a->rows && b->rows &&
+        memcmp(a->rows, b->rows, (size_t)a->width * a->lo_height * sizeof *a->rows))
+        return "rows";
+    if (a->scale > 1u && a->upsampled && b->upsampled && memcmp(a->upsampled, b->upsampled, full * sizeof *a->upsampled))
+        return "cols";
+    if (memcmp(a->color, b->color, full * sizeof *a->color))
+        return "compose";
+    return NULL;
+}
 
 #endif

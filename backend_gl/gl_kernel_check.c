@@ -579,17 +579,6 @@ static void cpu_passes(const RtKernelData *kd0, const RtFrame *f, rt_cpu_images 
             img->color[(size_t)y * f->width + x] = rt_compose_pixel(&kd, *f, x, y);
 }
 
-static void free_images(rt_cpu_images *img)
-{
-    if (img->upsampled != img->lowres)
-        free(img->upsampled);
-    free(img->gbuf);
-    free(img->lowres);
-    free(img->rows);
-    free(img->color);
-    memset(img, 0, sizeof *img);
-}
-
 /* The C side's pass images of frame f (at scale 1 the upsampled image is the low-res one). */
 static rt_status alloc_images(const RtFrame *f, rt_cpu_images *c)
 {
@@ -667,8 +656,8 @@ static rt_status check_pass(kc *k, const rt_kcheck_scene *s, int pass)
                 compare(k, what, "pixel", full, NULL, 0, (const uint32_t *)g.color, (const uint32_t *)c.color, 4, NULL);
             }
         }
-        free_images(&g);
-        free_images(&c);
+        rt_cpu_images_free(&g);
+        rt_cpu_images_free(&c);
     }
     return st;
 }
@@ -724,8 +713,8 @@ static rt_status check_frame(kc *k, const rt_kcheck_scene *s)
         snprintf(what, sizeof what, "frame compose (%s, 48x27, 64 spp)", s->name);
         compare(k, what, "pixel", full, NULL, 0, (const uint32_t *)g.color, (const uint32_t *)c.color, 4, NULL);
     }
-    free_images(&g);
-    free_images(&c);
+    rt_cpu_images_free(&g);
+    rt_cpu_images_free(&c);
     return st;
 }
 

@@ -448,21 +448,6 @@ static rt_status download(rt_gl_renderer *r, int b, uint64_t offset, void **dst,
     return rt_gl_buffer_download(r->gl, &r->buf[b], offset, bytes, *dst);
 }
 
-/* rt_cpu_images_free's work (the GL library calls nothing in backend_cpu) */
-static void free_images(rt_cpu_images *out)
-{
-    if (!out->upsampled) /* rt_cpu_images_free's aliasing rule */
-        out->upsampled = out->lowres;
-    free(out->gbuf);
-    free(out->lowres);
-    free(out->rows);
-    if (out->upsampled != out->lowres)
-        free(out->upsampled);
-    free(out->color);
-    free(out->aov);
-    memset(out, 0, sizeof *out);
-}
-
 rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_images *out,
                                 double pass_ms[RT_PASS_COUNT])
 {
@@ -589,7 +574,7 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
     if (st == RT_OK)
         st = download(r, BUF_IMAGES, (uint64_t)r->bases.color * v4, (void **)&out->color, full * v4);
     if (st != RT_OK)
-        free_images(out);
+        rt_cpu_images_free(out);
     return st;
 }
 
@@ -643,7 +628,7 @@ rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, r
     }
     if (st != RT_OK) {
         free(aov);
-        free_images(out);
+        rt_cpu_images_free(out);
         return st;
     }
     out->aov = aov;
@@ -707,7 +692,7 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
             out->aov_bounces = si.aov_bounces;
             si.aov = NULL;
         }
-        free_images(&si);
+        rt_cpu_images_free(&si);
     }
     if (st == RT_OK) {
         double total = 0.0;
