@@ -236,22 +236,25 @@ static uint32_t *trace_order(const RtRay *rays, size_t n)
     for (size_t i = 0; i < n; ++i)
         for (int a = 0; a < 3; ++a) {
             float c = v3_get(rays[i].org, (uint)a);
-            if (isfinite(c)) {
-                lo[a] = fminf(lo[a], c);
-                hi[a] = fmaxf(hi[a], c);
+            if (isfinite(c)) { /* not fminf/fmaxf: libm calls, a fifth of this function's time */
+                lo[a] = c < lo[a] ? c : lo[a];
+                hi[a] = c > hi[a] ? c : hi[a];
             }
         }
     const float cells = (float)(1 << RT_TRACE_CELL_BITS);
     float scale[3];
     for (int a = 0; a < 3; ++a)
         scale[a] = hi[a] > lo[a] ? cells / (hi[a] - lo[a]) : 0.0f;
+    /* bit b of a cell coordinate to bit 3 b of the Morton code */
+    _Static_assert(RT_TRACE_CELL_BITS == 4, "the spread table below is for 4-bit cells");
+    static const uint16_t spread[1 << RT_TRACE_CELL_BITS] = {0x000, 0x001, 0x008, 0x009, 0x040, 0x041, 0x048, 0x049,
+                                                             0x200, 0x201, 0x208, 0x209, 0x240, 0x241, 0x248, 0x249};
     for (size_t i = 0; i < n; ++i) {
         uint32_t code = 0;
         for (int a = 0; a < 3; ++a) {
             float q = (v3_get(rays[i].org, (uint)a) - lo[a]) * scale[a];
             uint32_t c = q > 0.0f ? (q < cells ? (uint32_t)q : (1u << RT_TRACE_CELL_BITS) - 1u) : 0u; /* NaN: 0 */
-            for (int bit = 0; bit < RT_TRACE_CELL_BITS; ++bit)
-                code |= ((c >> bit) & 1u) << (3 * bit + 2 - a);
+            code |= (uint32_t)spread[c] << (2 - a);
         }
         key[i] = (uint16_t)((rt_dir_order(rays[i].dir) << (3 * RT_TRACE_CELL_BITS)) | code);
         start[key[i] + 1]++;

@@ -550,7 +550,9 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
                               rt_cpu_images *img, uint64_t *upload)
 {
     *upload = 0;
-    rt_status st = RT_OK;
+    rt_status st = r->aov_stats ? rt_aov_frame_check("render --aov-stats", frame) : RT_OK;
+    if (st)
+        return st; /* before the normal frame: a frame that cannot be counted is not rendered */
 #ifdef RT_HAVE_GL
     if (r->gl && !r->frames_set) {
         rt_gl_render_run gr = {(rt_gl_platform)o->gl_platform, (uint32_t)(r->repeat_set ? r->repeat : 1u),

@@ -142,6 +142,8 @@ static rt_status render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
                        lw, lh);
     if (!kd->render)
         return rt_fail(RT_ERR_INPUT, "cpu renderer: kernel data without render data");
+    if (stats && rt_aov_frame_check("cpu renderer", frame))
+        return RT_ERR_INPUT;
     if ((frame->flags & RT_FRAME_NEE) && (!kd->render->emitters || frame->num_emitters == 0))
         return rt_fail(RT_ERR_INPUT, "cpu renderer: a next-event frame without emitters");
     const size_t full = (size_t)w * h, lo = (size_t)lw * lh;

@@ -66,6 +66,25 @@ static inline void rt_cpu_images_traced(const rt_cpu_images *img, uint64_t gbuff
             (i < full ? gbuffer : indirect)[k] += img->aov[3 * i + (uint64_t)k];
 }
 
+/* The words of a statistics frame's records (3 a record: stats_aov.h's RT_AOV_WORDS). The
+ * kernels index them with a uint, so both renderers refuse a frame of more than 2^32 words (e.g.
+ * 16384x16384 with 16 bounces at --indirect-scale 1) rather than let the index wrap. */
+#define RT_AOV_MAX_WORDS (UINT64_C(1) << 32)
+static inline uint64_t rt_aov_frame_words(const RtFrame *f)
+{
+    return 3u * ((uint64_t)f->width * f->height + (uint64_t)f->lo_width * f->lo_height * f->bounces);
+}
+static inline rt_status rt_aov_frame_check(const char *who, const RtFrame *f)
+{
+    const uint64_t words = rt_aov_frame_words(f);
+    if (words <= RT_AOV_MAX_WORDS)
+        return RT_OK;
+    return rt_fail(RT_ERR_INPUT,
+                   "%s: statistics for a %ux%u frame with %u bounces need %llu words, beyond the 2^32 the "
+                   "kernels index; use a smaller --size, fewer --bounces or a larger --indirect-scale",
+                   who, f->width, f->height, f->bounces, (unsigned long long)words);
+}
+
 typedef struct rt_cpu_renderer rt_cpu_renderer;
 
 rt_status rt_cpu_create(const rt_cpu_desc *desc, rt_cpu_renderer **out);

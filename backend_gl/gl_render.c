@@ -605,13 +605,13 @@ rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, r
     memset(out, 0, sizeof *out);
     if (r->defines[0])
         return rt_fail(RT_ERR_INPUT, "GL renderer: statistics frames need the normal programs, not a variant");
+    if (rt_aov_frame_check("GL renderer", frame))
+        return RT_ERR_INPUT;
     const int nee = (frame->flags & RT_FRAME_NEE) != 0u;
     rt_status st = make_aov_program(r, 0);
     if (st == RT_OK)
         st = make_aov_program(r, 1 + nee);
-    /* rt_aov_records in 64 bits: the uint kernel function wraps for the largest frames */
-    const uint64_t words = (uint64_t)RT_AOV_WORDS * ((uint64_t)frame->width * frame->height +
-                                                     (uint64_t)frame->lo_width * frame->lo_height * frame->bounces);
+    const uint64_t words = rt_aov_frame_words(frame);
     uint32_t *aov = st == RT_OK ? malloc(words ? words * sizeof *aov : 1u) : NULL;
     if (st == RT_OK && !aov)
         st = rt_fail(RT_ERR_RUNTIME, "GL renderer: out of memory for the statistics records");

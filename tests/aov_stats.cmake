@@ -34,4 +34,10 @@ if(TARGET ropetrace)
   add_test(NAME aov_stats_cli_png_only COMMAND ${RT_AOV_EXPECT} -o ${CMAKE_BINARY_DIR}/aov_png_only.png)
   add_test(NAME aov_stats_cli_frames COMMAND ${RT_AOV_EXPECT} --frames 2 -o ${CMAKE_BINARY_DIR}/aov_seq_%d.exr)
   add_test(NAME aov_stats_cli_value COMMAND ${RT_AOV_EXPECT}=1 -o ${CMAKE_BINARY_DIR}/aov_value.exr)
+  # 3 x 17 x 16384^2 words: beyond the kernels' uint index, refused before the frame is rendered
+  add_test(NAME aov_stats_cli_too_many_words
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2 $<TARGET_FILE:ropetrace> render builtin:cornell
+                   --size 16384x16384 --spp 1 --bounces 16 --indirect-scale 1 --aov-stats
+                   --stats ${CMAKE_BINARY_DIR}/aov_too_many.json)
+  set_tests_properties(aov_stats_cli_too_many_words PROPERTIES PASS_REGULAR_EXPRESSION "ok: exit 2: .*2\\^32")
 endif()

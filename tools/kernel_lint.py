@@ -30,7 +30,7 @@ What is checked (README rule numbers in brackets):
   pointer          `->`, or a function pointer [10, 11]
   construct        goto, static, extern, typedef, union, enum, struct, `...`, brace
                    initialisers, local arrays, file-scope variables, direct recursion [11]
-  function         a definition without RT_FN, a name without the rt_ prefix (the vector
+  function         a definition without RT_FN (or RT_FN_FLAT, RT_FN_DISPATCH), a name without the rt_ prefix (the vector
                    helpers v3_* named by the README excepted), a prototype, a second definition
                    of a name (overloading) [12]
   precise-return   `RT_FN RT_PRECISE` (Mesa rejects precise on a return type) [2]
@@ -104,6 +104,8 @@ RT_GLSL_FILES = {"prelude.h", "layout.h"}
 RT_GLSL_ONLY_FILES = {"debug_log.h"}
 BUFFER_STRUCT_FILES = {"layout.h", "render_layout.h"}
 DOUBLE_FILES = {"intersect.h", "xform.h"}
+# RT_FN and its C-only variants (prelude.h: always inlined; compiled per x86-64 level)
+FN_MACROS = {"RT_FN", "RT_FN_FLAT", "RT_FN_DISPATCH"}
 FN_PREFIXES = ("rt_", "v3_")
 # functions of prelude.h's language-specific halves (macros in GLSL, static inline in C)
 LANG_FUNCTIONS = {"rt_as_uint": "uint", "rt_as_float": "float", "rt_float_to_uint": "uint",
@@ -305,14 +307,14 @@ class Lint:
                 nxt = toks[close].text if close < len(toks) else ""
                 head = toks[stmt_start:i]
                 if nxt in ("{", ";") and head and all(h.kind == "id" or h.text == "*" for h in head) \
-                        and not (nxt == ";" and "RT_FN" not in [h.text for h in head]):
+                        and not (nxt == ";" and not FN_MACROS & {h.text for h in head}):
                     body = None
                     if nxt == "{":
                         end = self.skip_braces(toks, close)
                         body = (close, end)
-                    ret = [h.text for h in head if h.text not in ("RT_FN", "RT_PRECISE", "const")]
+                    ret = [h.text for h in head if h.text not in FN_MACROS | {"RT_PRECISE", "const"}]
                     res.append({"name": t.text, "ret": ret[-1] if ret else None, "line": t.line,
-                                "rt_fn": "RT_FN" in [h.text for h in head], "head": stmt_start,
+                                "rt_fn": bool(FN_MACROS & {h.text for h in head}), "head": stmt_start,
                                 "params": (i + 1, close), "body": body,
                                 "precise": "RT_PRECISE" in [h.text for h in head]})
                     i = body[1] if body else close + 1
@@ -571,7 +573,7 @@ class Lint:
         name, toks = fn["name"], src.code
         if not fn["rt_fn"]:
             self.report(src, fn["line"], "function", "%s is defined without RT_FN" % name)
-        if fn["precise"] and toks[fn["head"]].text == "RT_FN":
+        if fn["precise"] and toks[fn["head"]].text in FN_MACROS:
             self.report(src, fn["line"], "precise-return", "RT_FN RT_PRECISE %s: precise on a return type" % name)
         if not name.startswith(FN_PREFIXES):
             self.report(src, fn["line"], "function", "%s has no rt_ prefix" % name)
@@ -644,7 +646,7 @@ class Lint:
                     continue
                 if call and (name in GLSL_MATH or name in LIBM) and name not in self.fn_ret:
                     self.report(src, t.line, "builtin-math", "%s() (use numeric.h / prelude.h: rt_div, rt_sqrt, rt_minf, ...)" % name)
-                elif call and name in CONSTRUCTORS and not (prev is not None and prev.text in SUBSET_TYPES | {"RT_FN"}) \
+                elif call and name in CONSTRUCTORS and not (prev is not None and prev.text in SUBSET_TYPES | FN_MACROS) \
                         and not (i + 2 < len(toks) and toks[i + 2].text == "*"):
                     self.report(src, t.line, "conversion", "%s(...) constructor (make_vec3, rt_float_to_uint, ...)" % name)
                 elif name in BAD_TYPES:

@@ -21,15 +21,8 @@ RT_STRUCT_BEGIN(RtRayPre)
     float sx; float sy; float sz; /* the shear: dir[kx]/dir[kz], dir[ky]/dir[kz], 1/dir[kz] */
 RT_STRUCT_END(RtRayPre)
 
-/* +-0 for zero and denormal x (what a flushing GPU would produce), x otherwise. */
-RT_FN float rt_ftz(float x)
-{
-    uint u = rt_as_uint(x);
-    return (u & 0x7F800000u) == 0u ? rt_as_float(u & 0x80000000u) : x;
-}
-RT_FN bool rt_is_tiny(float x) { return (rt_as_uint(x) & 0x7F800000u) == 0u; }
 
-RT_FN RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
+RT_FN_FLAT RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
 {
     RtRayPre r;
     /* denormal components are flushed here, once, as a GPU would: both tests then see the same
@@ -173,7 +166,7 @@ RT_FN bool rt_slab(RtRayPre r, vec3 lo, vec3 hi, float tmin, float tmax)
  * counts as below every tmin >= 0 (-0 included), so a ray leaving a surface with tmin = 0 does not
  * see a triangle just behind its origin (IEEE -0 >= 0 would accept it); a positive one is +0.
  * Both faces count (no culling). Returns true on a hit, with tuv = (t, u, v). */
-RT_FN bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax,
+RT_FN_FLAT bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tmin, float tmax,
                             RT_INOUT(vec3) tuv)
 {
     RT_PRECISE vec3 a = v3_sub(v0, r.org);

@@ -10,6 +10,8 @@
 #ifdef RT_GLSL
 /* ------------------------------------------------------------------------------------ GLSL */
 #define RT_FN
+#define RT_FN_FLAT
+#define RT_FN_DISPATCH
 #define RT_PRECISE precise
 #define RT_STRUCT_BEGIN(name) struct name {
 #define RT_STRUCT_END(name) };
@@ -33,6 +35,20 @@
 #define rt_float_to_int(x) int(x)
 #define rt_double(x) double(x)
 #define rt_double_to_float(x) float(x)
+/* The float classifications below are bit tests here and float operations in C (the same
+ * answer for every input, NaN and both zeros included): in C the bit form moves each value
+ * between the vector and the integer registers, which lengthened traversal's chain from a node's
+ * load to its decision by about 5 cycles (10 % of issue 10's random rays). */
+float rt_absf(float a) { return uintBitsToFloat(floatBitsToUint(a) & 0x7FFFFFFFu); }
+bool rt_isfinite(float a) { return (floatBitsToUint(a) & 0x7F800000u) != 0x7F800000u; }
+/* zero or denormal */
+bool rt_is_tiny(float x) { return (floatBitsToUint(x) & 0x7F800000u) == 0u; }
+/* +-0 for zero and denormal x (what a flushing GPU would produce), x otherwise */
+float rt_ftz(float x)
+{
+    uint u = floatBitsToUint(x);
+    return (u & 0x7F800000u) == 0u ? uintBitsToFloat(u & 0x80000000u) : x;
+}
 
 #else
 /* --------------------------------------------------------------------------------------- C */
@@ -45,6 +61,21 @@
 #endif
 
 #define RT_FN static inline
+/* The traversal's entry point (rt_trace_query), compiled once per x86-64 level (AVX-512, AVX2,
+ * baseline) and picked at load time by the CPU (GCC's target_clones: an ifunc). Every clone runs
+ * the same IEEE operations (-ffp-contract=off holds; no approximate instruction is used without
+ * -ffast-math), so hits are bit-identical. AVX-512's 32 vector registers keep the walk's ray,
+ * interval and constants out of memory: +5-7 % on issue 10's rays. The ISA names, not
+ * "arch=...": GCC inlines a baseline function into a clone only when their arch and tuning
+ * match. RT_NO_TARGET_CLONES builds one copy. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(RT_NO_TARGET_CLONES) && \
+    !defined(__SANITIZE_THREAD__) /* TSan's runtime is not up when ifunc resolvers run: a crash at start */
+#define RT_FN_DISPATCH static __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define RT_FN_DISPATCH static inline
+#endif
+/* inlined into every caller, whatever its target (the walk inside each clone of the query) */
+#define RT_FN_FLAT static inline __attribute__((always_inline))
 #define RT_PRECISE
 #define RT_STRUCT_BEGIN(name) typedef struct name {
 #define RT_STRUCT_END(name) } name;
@@ -77,6 +108,11 @@ static inline float rt_as_float(uint u) { float f; memcpy(&f, &u, 4); return f; 
 #define rt_float_to_int(x) ((int)(x))
 #define rt_double(x) ((double)(x))
 #define rt_double_to_float(x) ((float)(x))
+/* GLSL's bit tests, as float operations (same results; see the GLSL side) */
+static inline float rt_absf(float a) { return __builtin_fabsf(a); }
+static inline bool rt_isfinite(float a) { return __builtin_fabsf(a) <= 0x1.fffffep127f; }
+static inline bool rt_is_tiny(float x) { return __builtin_fabsf(x) < 0x1p-126f; }
+static inline float rt_ftz(float x) { return rt_is_tiny(x) ? __builtin_copysignf(0.0f, x) : x; }
 #endif
 
 /* ------------------------------------------------------------------- shared, written once */
@@ -84,14 +120,12 @@ static inline float rt_as_float(uint u) { float f; memcpy(&f, &u, 4); return f; 
  * (GLSL's min() and C's fminf() disagree on NaN). */
 RT_FN float rt_minf(float a, float b) { return a < b ? a : b; }
 RT_FN float rt_maxf(float a, float b) { return a > b ? a : b; }
-RT_FN float rt_absf(float a) { return rt_as_float(rt_as_uint(a) & 0x7FFFFFFFu); }
 RT_FN float rt_clampf(float x, float lo, float hi) { return rt_minf(rt_maxf(x, lo), hi); }
 RT_FN uint rt_minu(uint a, uint b) { return a < b ? a : b; }
 RT_FN uint rt_maxu(uint a, uint b) { return a > b ? a : b; }
 RT_FN int rt_mini(int a, int b) { return a < b ? a : b; }
 RT_FN int rt_maxi(int a, int b) { return a > b ? a : b; }
 RT_FN bool rt_signbit(float a) { return (rt_as_uint(a) & 0x80000000u) != 0u; }
-RT_FN bool rt_isfinite(float a) { return (rt_as_uint(a) & 0x7F800000u) != 0x7F800000u; }
 RT_FN bool rt_isnan(float a) { return (rt_as_uint(a) & 0x7FFFFFFFu) > 0x7F800000u; }
 /* copysign through bits: exact in both languages */
 RT_FN float rt_copysignf(float mag, float sgn)

@@ -176,7 +176,7 @@ RT_FN bool rt_key_less(uint inst_a, uint prim_a, uint inst_b, uint prim_b)
 }
 
 /* One mesh tree, in the ray space r (the instance's object space). */
-RT_FN void rt_walk_mesh(RT_KG kg, RtRayPre r, uint inst, RT_INOUT(RtTraceState) st,
+RT_FN_FLAT void rt_walk_mesh(RT_KG kg, RtRayPre r, uint inst, RT_INOUT(RtTraceState) st,
                         RT_INOUT(RtTraceStats) stats)
 {
     uint base = RT_INSTANCE(kg, inst).node_offset + rt_ray_order_base(kg, r);
@@ -231,7 +231,7 @@ RT_FN void rt_walk_mesh(RT_KG kg, RtRayPre r, uint inst, RT_INOUT(RtTraceState) 
     }
 }
 
-RT_FN RtTraceState rt_trace_query(RT_KG kg, RtRay ray, bool any, RT_INOUT(RtTraceStats) stats)
+RT_FN_DISPATCH RtTraceState rt_trace_query(RT_KG kg, RtRay ray, bool any, RT_INOUT(RtTraceStats) stats)
 {
     RtTraceState st;
     st.tmin = ray.tmin;
