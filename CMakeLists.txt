@@ -19,6 +19,13 @@ endif()
 # Float behaviour is pinned: no contraction into fma, so C rounds exactly as the kernels'
 # precise GLSL does.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra)
+# GCC 12's SLP vectorizer, given AVX-512 (-march=x86-64-v4 or native on such a CPU), folds
+# (float)(d - (double)(float)d) to 0: core/accel.c's instance transform remainders (inv_linear_lo)
+# all became 0, and grazing hits' t moved by an ulp. The traversal's own AVX-512 copy (prelude.h's
+# RT_FN_DISPATCH) turns SLP off for itself; a whole build for a chosen -march does so here.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND "${CMAKE_C_FLAGS} ${CMAKE_CXX_FLAGS}" MATCHES "-march=")
+  add_compile_options(-fno-tree-slp-vectorize)
+endif()
 if(RT_WERROR)
   add_compile_options(-Werror)
 endif()

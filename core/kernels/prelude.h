@@ -67,10 +67,12 @@ float rt_ftz(float x)
  * -ffast-math), so hits are bit-identical. AVX-512's 32 vector registers keep the walk's ray,
  * interval and constants out of memory: +5-7 % on issue 10's rays. The ISA names, not
  * "arch=...": GCC inlines a baseline function into a clone only when their arch and tuning
- * match. RT_NO_TARGET_CLONES builds one copy. */
+ * match. SLP vectorization is off in them: GCC 12 miscompiles (float)(d - (double)(float)d) under
+ * AVX-512 (it folds it to 0; CMakeLists.txt says where that bit). RT_NO_TARGET_CLONES builds one
+ * copy. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(RT_NO_TARGET_CLONES) && \
     !defined(__SANITIZE_THREAD__) /* TSan's runtime is not up when ifunc resolvers run: a crash at start */
-#define RT_FN_DISPATCH static __attribute__((target_clones("avx512f", "avx2", "default")))
+#define RT_FN_DISPATCH static __attribute__((target_clones("avx512f", "avx2", "default"), optimize("no-tree-slp-vectorize")))
 #else
 #define RT_FN_DISPATCH static inline
 #endif
