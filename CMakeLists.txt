@@ -42,6 +42,19 @@ execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOU
 if(NOT RT_GIT_COMMIT)
   set(RT_GIT_COMMIT unknown)
 endif()
+# A commit re-runs this configure, so the binary's stamp (in --version and every --stats and
+# EXR header) names the commit it was built from, not the one the build folder was made at.
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE RT_GIT_DIR OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE RT_GIT_REF OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(RT_GIT_DIR)
+  foreach(f HEAD packed-refs ${RT_GIT_REF})
+    if(EXISTS ${RT_GIT_DIR}/${f})
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RT_GIT_DIR}/${f})
+    endif()
+  endforeach()
+endif()
 
 # ---------------------------------------------------------------- core: libc and libm only
 file(GLOB RT_CORE_SOURCES CONFIGURE_DEPENDS core/*.c)
