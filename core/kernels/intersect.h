@@ -21,7 +21,6 @@ RT_STRUCT_BEGIN(RtRayPre)
     float sx; float sy; float sz; /* the shear: dir[kx]/dir[kz], dir[ky]/dir[kz], 1/dir[kz] */
 RT_STRUCT_END(RtRayPre)
 
-
 RT_FN_FLAT RtRayPre rt_ray_prepare(vec3 org, vec3 dir)
 {
     RtRayPre r;

@@ -190,7 +190,7 @@ RT_FN_FLAT void rt_walk_mesh(RT_KG kg, RtRayPre r, uint inst, RT_INOUT(RtTraceSt
         rt_count_node(stats);
         bool hit = rt_slab(r, rt_node_lo(n), rt_node_hi(n), RT_DEREF(st).tmin, RT_DEREF(st).tmax);
         /* GCC makes this a branch on the box test, and keeps it one on purpose: a branch-free
-         * select (tried: rt_select_u-style bit masks) puts the whole slab test between a node's
+         * select (tried, with bit masks) puts the whole slab test between a node's
          * load and the next one's, and was 27 % slower on issue 10's random rays than the
          * branch, mispredicted as it is about half the time; a leaf's skip is j + 1 anyway */
         uint next = hit && n.leaf == 0u ? j + 1u : n.skip;
