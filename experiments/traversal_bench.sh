@@ -3,7 +3,7 @@
 # traversal (--backend cpu) against Embree (--backend embree: rtcIntersect1 per ray) on the same
 # rays, per scene, for the whole batch, its primary part and its random part, on one thread and
 # on all threads. Each (scene, set, threads) cell runs cpu, embree, cpu, embree, ... RT_REPS
-# times (alternating, because the machine is shared) and reports medians of Mrays/s, the ratio
+# times (alternating, because the machine is shared) and reports medians of Mrays/s, the ratio (and the spread of the pairs' own ratios)
 # cpu/embree and the cpu's nodes/ray. The rays: experiments/traversal_rays.py (a 1024x576
 # pinhole view + 1,000,000 random rays inside the bounds = 1,589,824 rays, issue 10's batch).
 #
@@ -50,17 +50,17 @@ dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | gre
 {
   echo "# Traversal: ropetrace (roped, cpu) vs Embree (rtcIntersect1), $(date -u '+%F %H:%M') UTC"
   echo
-  echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores (shared: load average at start $(cut -d' ' -f1-3 /proc/loadavg)); checkout $commit$dirty; binary $bin ($("$bin" --version 2>/dev/null | head -n 1), the commit its build was configured at); cpu options: ${opts:-defaults}; $reps alternating cpu/embree pairs per cell, medians"
+  echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores (shared: load average at start $(cut -d' ' -f1-3 /proc/loadavg)); checkout $commit$dirty; binary $bin ($("$bin" --version 2>/dev/null | head -n 1), the commit it was built from); cpu options: ${opts:-defaults}; $reps alternating cpu/embree pairs per cell, medians"
   echo
-  echo "| scene | rays | threads | cpu Mrays/s | embree Mrays/s | cpu/embree | cpu nodes/ray |"
-  echo "|---|---|---|---|---|---|---|"
+  echo "| scene | rays | threads | cpu Mrays/s | embree Mrays/s | cpu/embree | pairs' cpu/embree, min..max | cpu nodes/ray |"
+  echo "|---|---|---|---|---|---|---|---|"
 } > "$tmp/report"
 field() { # the number before $2 in the --stats line $1
   echo "$1" | sed -n "s|.* \([0-9.]*\) $2.*|\1|p"
 }
 for s in $scenes; do
   name=$(basename "$s")
-  /usr/bin/python3 "$root/experiments/traversal_rays.py" "$bin" "$s" "$tmp/r" || { echo "| $name | rays not generated | | | | | |" >> "$tmp/report"; continue; }
+  /usr/bin/python3 "$root/experiments/traversal_rays.py" "$bin" "$s" "$tmp/r" || { echo "| $name | rays not generated | | | | | | |" >> "$tmp/report"; continue; }
   for set in $sets; do
     for th in $threads; do
       cpu=(); emb=(); nodes=()
@@ -76,7 +76,8 @@ import statistics, sys
 name, rset, th = sys.argv[1:4]
 cpu, emb, nodes = ([float(x) for x in a.split()] for a in sys.argv[4:7])
 c, e, n = statistics.median(cpu), statistics.median(emb), statistics.median(nodes)
-print(f"| {name} | {rset} | {th} | {c:.3f} | {e:.3f} | {c / e:.3f}x | {n:.1f} |")
+pairs = [a / b for a, b in zip(cpu, emb)]  # the spread the machine's noise gives one pair
+print(f"| {name} | {rset} | {th} | {c:.3f} | {e:.3f} | {c / e:.3f}x | {min(pairs):.3f}..{max(pairs):.3f}x | {n:.1f} |")
 PY
       tail -n 1 "$tmp/report" >&2
     done
