@@ -3,8 +3,8 @@
 # traversal (--backend cpu) against Embree (--backend embree: rtcIntersect1 per ray) on the same
 # rays, per scene, for the whole batch, its primary part and its random part, on one thread and
 # on all threads. Each (scene, set, threads) cell runs cpu, embree, cpu, embree, ... RT_REPS
-# times (alternating, because the machine is shared) and reports medians of Mrays/s, the ratio (and the spread of the pairs' own ratios)
-# cpu/embree and the cpu's nodes/ray. The rays: experiments/traversal_rays.py (a 1024x576
+# times (alternating, because the machine is shared) and reports medians of Mrays/s, the ratio
+# cpu/embree (and the min..max of the pairs' own ratios) and the cpu's nodes/ray. The rays: experiments/traversal_rays.py (a 1024x576
 # pinhole view + 1,000,000 random rays inside the bounds = 1,589,824 rays, issue 10's batch).
 #
 # Environment (all optional):
