@@ -163,7 +163,7 @@ static rt_status render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     }
     if (stats) {
         out->aov_bounces = frame->bounces;
-        out->aov = calloc(full + lo * frame->bounces, RT_AOV_WORDS * sizeof *out->aov);
+        out->aov = calloc(rt_aov_frame_words(frame), sizeof *out->aov);
     }
     if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s > 1u && !out->rows) || (stats && !out->aov)) {
         rt_cpu_images_free(out);
