@@ -24,7 +24,8 @@
  * max(albedo, RT_DEMOD_MIN) (demod.h), and compose.h multiplies by the same factor of the same
  * G-buffer albedo: at scale 1 the composed image is the un-demodulated estimate up to rounding,
  * and at scale 2 texture detail of the primary hit stays at full resolution.
- * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss).
+ * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss, or
+ * with --upsample retrace a glossy hit, which the re-trace pass traces at full resolution).
  *
  * Sample ranges: rt_indirect_chunk runs paths [s_begin, s_end) on top of acc (the rgb sum of the
  * paths before s_begin; zero when s_begin = 0) and returns that running sum, or the mean once
@@ -76,6 +77,10 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
     uint y = rt_minu(ly * f.scale, f.height - 1u);
     RtGBufferTexel g = RT_GBUF(kg, y * f.width + x);
     if (g.inst == RT_INVALID_ID)
+        return make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
+    /* --upsample retrace gives a glossy sample weight only for glossy pixels, and re-traces every
+     * glossy pixel: its paths would reach no pixel. The re-trace pass traces this pixel too. */
+    if (f.upsample == RT_UPSAMPLE_RETRACE && f.scale > 1u && (rt_retrace_class(g) & RT_RETRACE_GLOSSY) != 0u)
         return make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
     if (f.bounces == 0u)
         return make_vec4(0.0f, 0.0f, 0.0f, 1.0f);

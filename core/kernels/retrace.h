@@ -23,7 +23,7 @@ RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
     if (x % f.scale == 0u && y % f.scale == 0u && RT_LOWRES(kg, ly0 * f.lo_width + lx0).w > 0.0f)
         return false;
     uint cls = rt_retrace_class(p);
-    if ((cls & 1u) != 0u)
+    if ((cls & RT_RETRACE_GLOSSY) != 0u)
         return true;
     uint lx1 = x % f.scale == 0u ? lx0 : rt_minu(lx0 + 1u, f.lo_width - 1u);
     uint ly1 = y % f.scale == 0u ? ly0 : rt_minu(ly0 + 1u, f.lo_height - 1u);

@@ -48,7 +48,11 @@
  *                    object, a crease), where its bias does not fall with more samples. The
  *                    re-traced paths use pixel index y * width + x and seed f.seed ^
  *                    RT_RETRACE_SEED_XOR, so they do not repeat a low-res pixel's random numbers.
- *                    A pixel on a valid sample's own position is never re-traced. The pass is in
+ *                    A pixel on a valid sample's own position is never re-traced. Glossy
+ *                    samples stand for no other pixel, so the indirect pass does not trace them
+ *                    (w = 0, indirect.h) and their own pixels are re-traced like every glossy
+ *                    pixel: a glossy region costs spp / scale^2 paths a pixel, as at scale 1,
+ *                    not that plus the low-res paths. The pass is in
  *                    retrace.h (it needs the path tracer; the interpolators do not). */
 #ifndef RT_KERNELS_UPSAMPLE_H
 #define RT_KERNELS_UPSAMPLE_H
@@ -77,26 +81,6 @@ RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
     RT_PRECISE float e = rt_negf(a * a);
     RT_PRECISE float g = rt_exp(e) * rt_powu(rt_maxf(nd, 0.0f), rt_float_to_uint(rt_minf(k, 1024.0f)));
     return g;
-}
-
-/* retrace: which pixels' demodulated indirect values may stand for each other (the rows and
- * columns passes give a sample of another class no weight; rt_retrace_needed counts only samples
- * of the target's class). Bit 0, glossy: the GGX lobe (taken with probability metallic,
- * material.h) is narrow, roughness below 0.4 (alpha below 0.16) and taken at least every fourth
- * path: the indirect light is mostly a sharp reflection, which changes with the view and the
- * normal faster than one sample per scale x scale block follows. Bits 1-3, per channel: an
- * albedo below RT_DEMOD_MIN, where demodulation (demod.h) cannot undo the albedo (a texel of 0
- * leaves that channel's demodulated value 0, not the light arriving). */
-RT_FN uint rt_retrace_class(RtGBufferTexel g)
-{
-    uint c = g.metallic > 0.25f && g.roughness < rt_as_float(0x3ECCCCCDu) ? 1u : 0u; /* 0.4f */
-    if (g.albedo[0] < RT_DEMOD_MIN)
-        c = c | 2u;
-    if (g.albedo[1] < RT_DEMOD_MIN)
-        c = c | 4u;
-    if (g.albedo[2] < RT_DEMOD_MIN)
-        c = c | 8u;
-    return c;
 }
 
 /* retrace (rt_retrace_needed): whether p lies on q's tangent plane, within RT_RETRACE_PLANE of p's depth. The range
