@@ -1,8 +1,8 @@
 /* compose.h - the final image, and its 8-bit tone map.
  *
  * Compose (linear radiance, for EXR): colour = G-buffer emission + RT_UPSAMPLED.rgb *
- * rt_demod_factor(G-buffer albedo) (demod.h: max(albedo, RT_DEMOD_MIN) per channel, the
- * factor indirect.h divided by); a miss is its emission (the environment) alone. w = 1.
+ * rt_demod_factor_of(frame, G-buffer texel) (demod.h: max(albedo, RT_DEMOD_MIN) per channel;
+ * with --upsample retrace the directional albedo; the factor indirect.h divided by); a miss is its emission (the environment) alone. w = 1.
  *
  * Tone map (PNG): no exposure or curve: clamp each channel to [0, 1] (NaN -> 0), then the exact
  * sRGB OETF rounded to 8 bits, round(255 * OETF(c)), evaluated without pow by counting the
@@ -21,7 +21,7 @@ RT_FN vec4 rt_compose_pixel(RT_KG kg, RtFrame f, uint x, uint y)
     vec3 c = make_vec3(g.emission[0], g.emission[1], g.emission[2]);
     if (g.inst != RT_INVALID_ID) {
         vec4 ind = RT_UPSAMPLED(kg, y * f.width + x);
-        vec3 demod = rt_demod_factor(make_vec3(g.albedo[0], g.albedo[1], g.albedo[2]));
+        vec3 demod = rt_demod_factor_of(f, g);
         c = v3_add(c, v3_mul(make_vec3(ind.x, ind.y, ind.z), demod));
     }
     return make_vec4(c.x, c.y, c.z, 1.0f);

@@ -20,9 +20,9 @@
  * (0: the primary hit), dimensions RT_DIM_LOBE, RT_DIM_DIR_U, RT_DIM_DIR_V; seed = f.seed.
  *
  * DEMODULATED: the first weight (the primary hit's BSDF sample weight, base colour for Lambert
- * and F G2/G1 for the metal lobe) is divided per channel by rt_demod_factor(albedo) =
- * max(albedo, RT_DEMOD_MIN) (demod.h), and compose.h multiplies by the same factor of the same
- * G-buffer albedo: at scale 1 the composed image is the un-demodulated estimate up to rounding,
+ * and F G2/G1 for the metal lobe) is divided per channel by rt_demod_factor_of(f, texel) =
+ * max(albedo, RT_DEMOD_MIN) (demod.h; with --upsample retrace the directional albedo), and
+ * compose.h multiplies by the same factor of the same G-buffer texel: at scale 1 the composed image is the un-demodulated estimate up to rounding,
  * and at scale 2 texture detail of the primary hit stays at full resolution.
  * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss, or
  * with --upsample retrace a glossy hit, which the re-trace pass traces at full resolution).
@@ -87,7 +87,7 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
     RtRay cam = rt_camera_ray(f, x, y);
     RtShadePoint sp0 = rt_shade_hit(kg, cam, rt_gbuffer_hit(g));
     vec3 wo0 = v3_neg(rt_normalize3(cam.dir));
-    vec3 demod = rt_demod_factor(make_vec3(g.albedo[0], g.albedo[1], g.albedo[2]));
+    vec3 demod = rt_demod_factor_of(f, g);
     vec3 env = make_vec3(f.env[0], f.env[1], f.env[2]);
     uint pixel = ly * f.lo_width + lx;
 #if RT_INDIRECT_NEE

@@ -23,7 +23,9 @@
  * Demodulation (demod.h; indirect.h, compose.h): the expected weight of a scattering event at a surface
  * is base colour for both lobes when F ~ F0, so the indirect term is stored divided by
  * rt_demod_factor(albedo) = max(albedo, RT_DEMOD_MIN) per channel, and compose multiplies it back
- * by the same factor computed from the same G-buffer albedo. */
+ * by the same factor computed from the same G-buffer albedo. F ~ F0 fails for metals at grazing
+ * views; --upsample retrace divides by the directional albedo instead (demod.h
+ * rt_demod_factor_of). */
 #ifndef RT_KERNELS_MATERIAL_H
 #define RT_KERNELS_MATERIAL_H
 #include "render_layout.h"

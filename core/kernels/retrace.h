@@ -6,10 +6,32 @@
 #include "upsample.h"
 #include "indirect.h"
 
-/* g below 0.5: a depth step over ~8 % of the depth or a crease over ~24 degrees (with the
- * default sigmas, rt_frame.h) from every sample; measured in experiments/goal11.sh */
-#define RT_RETRACE_MIN_RANGE 0.5f
+/* A sample agrees with a pixel when the range weights that carry it there, from the sample to
+ * the rows pass's guide and from the guide to the pixel, multiply to at least 0.75 (with the
+ * default sigmas, rt_frame.h: a depth step of ~5 % or a crease of ~19 degrees on either step
+ * is too much), the pixel lies on the sample's tangent plane and both have the pixel's class.
+ * With at least RT_RETRACE_PAIR_PATHS re-trace paths, a pixel between samples needs two
+ * agreeing ones: one alone is a nearest-neighbour copy, which carries the light of another
+ * point unchecked (near an emitter, in a contact shadow). With fewer paths the re-trace's own
+ * noise costs more than that copy's bias (320x180, 2 bounces, against converged images: with
+ * the pair rule at 4 paths 2CylinderEngine fell from 28.9 to 25.9 dB, kenney_town from 28.8 to
+ * 27.5; at 16 paths StainedGlassLamp rose from 45.0 to 45.8, kenney_town from 33.7 to 34.1).
+ * Measured in experiments/goal11.sh (closing note of issue 11). */
+#define RT_RETRACE_MIN_RANGE 0.75f
+#define RT_RETRACE_PAIR_PATHS 8u
 #define RT_RETRACE_SEED_XOR 0x5BD1E995u
+
+/* retrace: the frame the re-traced paths of a pixel see (full resolution, their spp and seed) */
+RT_FN RtFrame rt_retrace_frame(RtFrame f)
+{
+    RtFrame r = f;
+    r.spp = rt_maxu(f.spp / (f.scale * f.scale), 1u);
+    r.scale = 1u;
+    r.lo_width = f.width;
+    r.lo_height = f.height;
+    r.seed = f.seed ^ RT_RETRACE_SEED_XOR;
+    return r;
+}
 
 /* retrace: whether full-res pixel (x, y) is path traced again (upsample.h's header comment). */
 RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
@@ -27,9 +49,12 @@ RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
         return true;
     uint lx1 = x % f.scale == 0u ? lx0 : rt_minu(lx0 + 1u, f.lo_width - 1u);
     uint ly1 = y % f.scale == 0u ? ly0 : rt_minu(ly0 + 1u, f.lo_height - 1u);
-    RT_PRECISE float best = 0.0f;
-    bool any = false;
+    uint agree = 0u;
     for (uint ly = ly0; ly <= ly1; ++ly) {
+        RtGBufferTexel r = RT_GBUF(kg, ly * f.scale * f.width + x);
+        if (!rt_gbuf_is_hit(r) || rt_retrace_class(r) != cls)
+            continue;
+        RT_PRECISE float to_p = rt_upsample_range(f, p, r);
         for (uint lx = lx0; lx <= lx1; ++lx) {
             vec4 s = RT_LOWRES(kg, ly * f.lo_width + lx);
             RtGBufferTexel q = RT_GBUF(kg, ly * f.scale * f.width + lx * f.scale);
@@ -37,23 +62,14 @@ RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
                 continue;
             if (!rt_retrace_on_plane(p, q))
                 continue;
-            any = true;
-            best = rt_maxf(best, rt_upsample_range(f, p, q));
+            RT_PRECISE float chain = rt_upsample_range(f, r, q) * to_p;
+            if (chain >= RT_RETRACE_MIN_RANGE)
+                agree = agree + 1u;
         }
     }
-    return !any || best < RT_RETRACE_MIN_RANGE;
-}
-
-/* retrace: the frame the re-traced paths of a pixel see (full resolution, their spp and seed) */
-RT_FN RtFrame rt_retrace_frame(RtFrame f)
-{
-    RtFrame r = f;
-    r.spp = rt_maxu(f.spp / (f.scale * f.scale), 1u);
-    r.scale = 1u;
-    r.lo_width = f.width;
-    r.lo_height = f.height;
-    r.seed = f.seed ^ RT_RETRACE_SEED_XOR;
-    return r;
+    uint cell = (lx1 - lx0 + 1u) * (ly1 - ly0 + 1u);
+    uint need = rt_retrace_frame(f).spp >= RT_RETRACE_PAIR_PATHS ? rt_minu(cell, 2u) : 1u;
+    return agree < need;
 }
 
 /* retrace: paths [s_begin, s_end) of pixel (x, y)'s re-trace on top of acc, as

@@ -33,27 +33,32 @@
  *                    across a crease (normals).
  * Those three are interpolators. One mode adds a re-trace pass after them (a filter of the
  * upsampled image, no longer the identity where it acts):
- *   retrace          joint-bilateral, then every full-res pixel whose guide disagrees with all
- *                    low-res samples of its cell (the up to 2x2 samples X_i <= x < X_i + scale
+ *   retrace          joint-bilateral, then every full-res pixel that too few low-res samples
+ *                    of its cell agree with (the up to 2x2 samples X_i <= x < X_i + scale
  *                    around it, per axis; rt_retrace_needed) is path traced again at full
  *                    resolution with spp / scale^2 paths (at least 1: the path count per full-res
  *                    pixel the low-res pass spent) and that estimate replaces the upsampled one.
- *                    "Disagrees": the largest range weight g(p, q) over the valid samples is
- *                    below RT_RETRACE_MIN_RANGE, or no sample of the cell of the pixel's
- *                    class (rt_retrace_class: glossy, albedo channels demodulation cannot undo)
- *                    is valid, or the pixel is glossy (a sharp reflection, which no nearby
- *                    sample stands for); in the rows and columns passes a sample of another
- *                    class gets no weight. Those are the
- *                    pixels joint-bilateral can only fill from another surface (an edge, a thin
- *                    object, a crease), where its bias does not fall with more samples. The
- *                    re-traced paths use pixel index y * width + x and seed f.seed ^
+ *                    "Agree": same class (rt_retrace_class, demod.h: glossy, albedo channels
+ *                    demodulation cannot undo), the pixel on the sample's tangent plane, and the
+ *                    range weights of the two steps that carry the sample to the pixel (sample
+ *                    to the rows pass's guide, guide to pixel) multiplying to at least
+ *                    RT_RETRACE_MIN_RANGE; a pixel between samples needs two (with at least
+ *                    RT_RETRACE_PAIR_PATHS re-trace paths, else one), one on a sample's
+ *                    row or column one; a glossy pixel (a sharp reflection, which no nearby
+ *                    sample stands for) is always re-traced. In the rows and columns passes a
+ *                    sample of another class gets no weight. Those are the pixels
+ *                    joint-bilateral fills from another surface (an edge, a thin object, a
+ *                    crease) or from one sample alone, where its bias does not fall with more
+ *                    samples. The re-traced paths use pixel index y * width + x and seed f.seed ^
  *                    RT_RETRACE_SEED_XOR, so they do not repeat a low-res pixel's random numbers.
  *                    A pixel on a valid sample's own position is never re-traced. Glossy
  *                    samples stand for no other pixel, so the indirect pass does not trace them
  *                    (w = 0, indirect.h) and their own pixels are re-traced like every glossy
  *                    pixel: a glossy region costs spp / scale^2 paths a pixel, as at scale 1,
- *                    not that plus the low-res paths. The pass is in
- *                    retrace.h (it needs the path tracer; the interpolators do not). */
+ *                    not that plus the low-res paths. The mode also demodulates by the BSDF's
+ *                    directional albedo rather than the albedo alone (rt_demod_factor_of,
+ *                    demod.h). The pass is in retrace.h (it needs the path tracer; the
+ *                    interpolators do not). */
 #ifndef RT_KERNELS_UPSAMPLE_H
 #define RT_KERNELS_UPSAMPLE_H
 #include "render_layout.h"
