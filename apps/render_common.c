@@ -119,7 +119,7 @@ void rt_cli_frame_args_init(rt_cli_frame_args *a)
     a->spp = 16;
     a->bounces = 2;
     a->scale = 2;
-    a->upsample = RT_UPSAMPLE_JOINT_BILATERAL;
+    a->upsample = RT_FRAME_DEFAULT_UPSAMPLE;
     rt_cli_camera_args_init(&a->camera);
 }
 

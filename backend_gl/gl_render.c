@@ -44,14 +44,14 @@ _Static_assert(sizeof(consts) == 176, "RtConstsBuf");
 
 static const char *const g_pass_entry[RT_PASS_COUNT] = {
     "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
-    "shaders/upsample_cols.comp", "shaders/compose.comp", "shaders/retrace.comp"};
+    "shaders/upsample_cols.comp", "shaders/compose.comp", "shaders/indirect.comp"};
 static const char *const g_pass_name[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose",
                                                        "retrace"};
 
 struct rt_gl_renderer {
     rt_gl *gl;
     uint32_t tile;
-    rt_gl_program *prog[RT_PASS_COUNT]; /* prog[RT_PASS_RETRACE]: made for the first retrace frame */
+    rt_gl_program *prog[RT_PASS_COUNT]; /* prog[RT_PASS_RETRACE] unused: indirect.comp runs it */
     rt_gl_buffer buf[BUF_COUNT];
     int layouts_checked;
     uint64_t scene_bytes;
@@ -61,7 +61,6 @@ struct rt_gl_renderer {
     GLint sample_range;       /* indirect.comp's "uvec2 rt_sample_range" */
     rt_gl_program *prog_nee;  /* indirect.comp with RT_INDIRECT_NEE 1, made for the first NEE frame */
     GLint sample_range_nee;
-    GLint sample_range_retrace;
     uint32_t spp_per_dispatch; /* 0: all paths in one dispatch; shrinks when the loop guard trips */
     int spp_fixed;             /* set by RT_GL_SPP_PER_DISPATCH: never changed */
     double wall_ms;            /* host time of the last frame's passes, up to the GPU's finish */
@@ -120,7 +119,7 @@ rt_status rt_gl_renderer_create_variant(rt_gl *gl, uint32_t tile, const char *de
     r->tile = tile ? tile : RT_GL_RENDER_DEFAULT_TILE;
     rt_status st = RT_OK;
     for (int p = 0; p < RT_PASS_COUNT && st == RT_OK; ++p) {
-        if (p == RT_PASS_RETRACE) /* a second path tracer: compiled only when a frame needs it */
+        if (p == RT_PASS_RETRACE) /* the indirect program's second mode (rt_retrace) */
             continue;
         st = make_program(r, g_pass_entry[p], p == RT_PASS_INDIRECT ? "#define RT_INDIRECT_NEE 0\n" : NULL,
                           &r->prog[p]);
@@ -382,12 +381,17 @@ static rt_status run_pass(rt_gl_renderer *r, rt_pass p, uint32_t w, uint32_t h)
     return st;
 }
 
-/* A path-tracing pass (indirect, retrace) over a w x h grid as sample ranges of at most
- * spp_per_dispatch paths: every range is a whole tiled dispatch that continues the running sums
- * of the one before (indirect.h's rt_indirect_chunk), so the image is the same for every split. */
+/* A path-tracing pass (indirect, retrace: prog is an indirect.comp program, its rt_retrace set to
+ * pass == RT_PASS_RETRACE) over a w x h grid as sample ranges of at most spp_per_dispatch paths:
+ * every range is a whole tiled dispatch that continues the running sums of the one before
+ * (indirect.h's rt_indirect_chunk), so the image is the same for every split. */
 static rt_status run_paths(rt_gl_renderer *r, rt_pass pass, rt_gl_program *prog, GLint range, uint32_t w,
                            uint32_t h, uint32_t spp)
 {
+    const GLint mode = rt_glt.GetUniformLocation(prog->id, "rt_retrace");
+    if (mode < 0)
+        return rt_fail(RT_ERR_RUNTIME, "GL renderer: shaders/indirect.comp has no uniform rt_retrace");
+    rt_glt.ProgramUniform1ui(prog->id, mode, pass == RT_PASS_RETRACE ? 1u : 0u);
     const uint32_t chunk = r->spp_per_dispatch ? r->spp_per_dispatch : spp;
     rt_gl_dispatch d = pass_grid(r, w, h);
     rt_status st = rt_gl_timer_begin(r->gl, g_pass_name[pass]);
@@ -430,9 +434,10 @@ static rt_status run_frame(rt_gl_renderer *r, const RtFrame *f, int *cut)
         st = run_pass(r, RT_PASS_ROWS, f->width, f->lo_height);
     if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_COLS, f->width, f->height);
-    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE)
-        st = run_paths(r, RT_PASS_RETRACE, r->prog[RT_PASS_RETRACE], r->sample_range_retrace, f->width,
-                       f->height, rt_retrace_frame(*f).spp);
+    const int nee = (f->flags & RT_FRAME_NEE) != 0u;
+    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE) /* never counted (stats_aov.h) */
+        st = run_paths(r, RT_PASS_RETRACE, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT],
+                       nee ? r->sample_range_nee : r->sample_range, f->width, f->height, rt_retrace_frame(*f).spp);
     if (st == RT_OK)
         st = run_pass(r, RT_PASS_COMPOSE, f->width, f->height);
     if (st == RT_OK)
@@ -476,22 +481,6 @@ rt_status rt_gl_renderer_render(rt_gl_renderer *r, const RtFrame *frame, rt_cpu_
         if (st != RT_OK) {
             rt_gl_program_release(r->prog_nee);
             r->prog_nee = NULL;
-            return st;
-        }
-    }
-    if (s > 1u && frame->upsample == RT_UPSAMPLE_RETRACE && !r->prog[RT_PASS_RETRACE]) {
-        /* with the light samples compiled in: its paths are the indirect pass's, --nee or not */
-        int n = 0;
-        st = make_program(r, g_pass_entry[RT_PASS_RETRACE], "#define RT_INDIRECT_NEE 1\n", &r->prog[RT_PASS_RETRACE]);
-        if (st == RT_OK)
-            st = rt_gl_layout_check(r->prog[RT_PASS_RETRACE], rt_gl_layout_kernels, rt_gl_layout_kernels_count, &n);
-        if (st == RT_OK && (r->sample_range_retrace = rt_glt.GetUniformLocation(r->prog[RT_PASS_RETRACE]->id,
-                                                                                 "rt_sample_range")) < 0)
-            st = rt_fail(RT_ERR_RUNTIME, "GL renderer: shaders/retrace.comp has no uniform rt_sample_range");
-        r->layouts_checked += n;
-        if (st != RT_OK) {
-            rt_gl_program_release(r->prog[RT_PASS_RETRACE]);
-            r->prog[RT_PASS_RETRACE] = NULL;
             return st;
         }
     }

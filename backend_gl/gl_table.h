@@ -36,6 +36,7 @@
     X(PFNGLUSEPROGRAMPROC, UseProgram)                                                            \
     X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                                            \
     X(PFNGLPROGRAMUNIFORM2UIPROC, ProgramUniform2ui)                                              \
+    X(PFNGLPROGRAMUNIFORM1UIPROC, ProgramUniform1ui)                                              \
     X(PFNGLGETPROGRAMINTERFACEIVPROC, GetProgramInterfaceiv)                                      \
     X(PFNGLGETPROGRAMRESOURCEIVPROC, GetProgramResourceiv)                                        \
     X(PFNGLGETPROGRAMRESOURCENAMEPROC, GetProgramResourceName)                                    \

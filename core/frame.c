@@ -110,7 +110,9 @@ rt_status rt_frame_make(const rt_scene *scene, const rt_frame_options *opt, RtFr
     out->sigma_spatial = opt->sigma_spatial;
     out->sigma_depth = opt->sigma_depth;
     out->sigma_normal = opt->sigma_normal;
-    out->upsample = opt->upsample;
+    /* nothing is upsampled at scale 1; the mode would still change the demodulation factor
+     * (demod.h), so scale 1 renders the same bits with any mode */
+    out->upsample = opt->scale == 1 ? RT_UPSAMPLE_JOINT_BILATERAL : opt->upsample;
     out->radius = opt->radius;
     out->tile_x0 = 0;
     out->tile_y0 = 0;

@@ -15,7 +15,10 @@
 #define RT_FRAME_DEFAULT_SPP 1u
 #define RT_FRAME_DEFAULT_BOUNCES 2u
 #define RT_FRAME_DEFAULT_SCALE 1u
-#define RT_FRAME_DEFAULT_UPSAMPLE RT_UPSAMPLE_JOINT_BILATERAL
+/* retrace: at equal paths it is closer to the converged image than joint-bilateral on every
+ * shared scene (experiments/results/goal11_cpu_2026-12-18_s5.md); at scale 1 the frame carries
+ * joint-bilateral whatever the options say (rt_frame_make) */
+#define RT_FRAME_DEFAULT_UPSAMPLE RT_UPSAMPLE_RETRACE
 #define RT_FRAME_DEFAULT_SEED 0u
 /* joint bilateral (upsample.h): f(d) = exp(-(2d/s)^2) with s = 4 full-res pixels gives the
  * neighbours of an odd pixel at scale 2 (d = 1) weight 0.78 and the next ones (d = 3) 0.11;

@@ -652,13 +652,14 @@ static void test_frame(void)
     sc->camera.up[1] = 1.0;
     sc->camera.yfov = 1.0;
     rt_frame_options o = rt_frame_options_default();
-    CHECK(o.spp == 1 && o.bounces == 2 && o.scale == 1 && o.upsample == RT_UPSAMPLE_JOINT_BILATERAL, "defaults");
+    CHECK(o.spp == 1 && o.bounces == 2 && o.scale == 1 && o.upsample == RT_UPSAMPLE_RETRACE, "defaults");
     o.width = 161;
     o.height = 90;
     o.scale = 2;
     RtFrame f;
     REQUIRE(rt_frame_make(sc, &o, &f) == RT_OK, "frame: %s", rt_last_error());
     CHECK(f.lo_width == 81 && f.lo_height == 45, "lo size %ux%u", f.lo_width, f.lo_height);
+    CHECK(f.upsample == RT_UPSAMPLE_RETRACE, "scale 2 frame: upsample %u", f.upsample);
     CHECK(fabs(f.cam_up[1] - tan(0.5)) < 1e-6 && fabs(f.cam_right[0] - tan(0.5) * 161.0 / 90.0) < 1e-6, "camera basis");
     /* the centre pixel's ray of an odd-sized image is the forward axis; depth = t */
     o.width = 9;
@@ -669,6 +670,9 @@ static void test_frame(void)
     o.scale = 3;
     CHECK(rt_frame_make(sc, &o, &f) == RT_ERR_INPUT, "scale 3 accepted");
     o.scale = 1;
+    /* scale 1 upsamples nothing: joint-bilateral's demodulation, whatever the mode */
+    REQUIRE(rt_frame_make(sc, &o, &f) == RT_OK, "frame: %s", rt_last_error());
+    CHECK(f.upsample == RT_UPSAMPLE_JOINT_BILATERAL, "scale 1 frame: upsample %u", f.upsample);
     o.spp = 0;
     CHECK(rt_frame_make(sc, &o, &f) == RT_ERR_INPUT, "spp 0 accepted");
     rt_scene_release(sc);
