@@ -712,17 +712,17 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                     frames > 1u ? ", medians after 1 warm-up" : "");
             const char *timer = rt_gl_timer_uses_wall(gl) ? "host clock" : "GPU timestamps";
             const uint32_t chunk = rt_gl_renderer_spp_per_dispatch(r) ? rt_gl_renderer_spp_per_dispatch(r) : frame->spp;
-            fprintf(report, "render: %s ms gbuffer %.3f, indirect %.3f, rows %.3f, cols %.3f, compose %.3f "
-                            "(sum %.3f, frame %.3f); primary %.1f Mrays/s, bounce <= %.1f Mrays/s; "
+            fprintf(report, "render: %s ms gbuffer %.3f, indirect %.3f, rows %.3f, cols %.3f, retrace %.3f, "
+                            "compose %.3f (sum %.3f, frame %.3f); primary %.1f Mrays/s, bounce <= %.1f Mrays/s; "
                             "%u path%s per indirect dispatch\n",
-                    timer, out->pass_ms[0], out->pass_ms[1], out->pass_ms[2], out->pass_ms[3], out->pass_ms[4],
-                    total, wall, g > 0.0 ? primary / (g * 1e3) : 0.0, ind > 0.0 ? bounce / (ind * 1e3) : 0.0,
+                    timer, out->pass_ms[RT_PASS_GBUFFER], out->pass_ms[RT_PASS_INDIRECT], out->pass_ms[RT_PASS_ROWS],
+                    out->pass_ms[RT_PASS_COLS], out->pass_ms[RT_PASS_RETRACE], out->pass_ms[RT_PASS_COMPOSE], total, wall, g > 0.0 ? primary / (g * 1e3) : 0.0, ind > 0.0 ? bounce / (ind * 1e3) : 0.0,
                     chunk, chunk == 1u ? "" : "s");
             fprintf(report, "gl-bench: frames %u gbuffer_ms %.4f indirect_ms %.4f rows_ms %.4f cols_ms %.4f "
-                            "compose_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu "
+                            "compose_ms %.4f retrace_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu "
                             "frame_ms %.4f timer %s spp_per_dispatch %u",
-                    counted, out->pass_ms[0], out->pass_ms[1], out->pass_ms[2], out->pass_ms[3],
-                    out->pass_ms[4], primary, bounce, (unsigned long long)rt_gl_renderer_scene_bytes(r), wall,
+                    counted, out->pass_ms[RT_PASS_GBUFFER], out->pass_ms[RT_PASS_INDIRECT], out->pass_ms[RT_PASS_ROWS],
+                    out->pass_ms[RT_PASS_COLS], out->pass_ms[RT_PASS_COMPOSE], out->pass_ms[RT_PASS_RETRACE], primary, bounce, (unsigned long long)rt_gl_renderer_scene_bytes(r), wall,
                     rt_gl_timer_uses_wall(gl) ? "wall" : "query", chunk);
             /* from the untimed statistics frame: rays traced, not issued */
             if (out->aov)

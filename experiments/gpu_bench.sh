@@ -142,27 +142,34 @@ run() {
         echo "the gl-bench line's gbuffer_traced / indirect_traced), / that pass's GPU time (the normal programs';"
         echo "G-buffer shading included). 'traced / issued' = bounce rays traced / the old upper bound (low-res hit"
         echo "pixels x spp x bounces), which this table showed as 'bounce Mrays/s (<=)' before."
+        echo "Upsampling: 'jb' = --upsample joint-bilateral, the paper's configuration at scale 2; 'retrace' = the"
+        echo "default, whose re-trace pass's rays are not counted (bounce Grays/s: the indirect pass's alone)."
         echo
-        echo "| scene | triangles | spp | scale | gbuffer | indirect | rows | cols | compose | sum | frame | primary Grays/s | bounce Grays/s | traced / issued |"
-        echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        echo "| scene | triangles | spp | scale | gbuffer | indirect | rows | cols | retrace | compose | sum | frame | primary Grays/s | bounce Grays/s | traced / issued |"
+        echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     } >>"$md"
     scenes=${RT_BENCH_SCENES:-$(cd "$dist/scenes" && find . -name '*.glb' -o -name '*.gltf' | sed 's|^\./||' | sort)}
     for spp in ${RT_BENCH_SPP:-1 16}; do
     for s in $scenes; do
-        for scale in 1 2; do
+        for cfg in 1 2:joint-bilateral 2:retrace; do
+            scale=${cfg%%:*} up=
+            [ "$scale" = 1 ] || up="--upsample ${cfg#*:}"
+            label=$scale; [ "$scale" = 1 ] || label="$scale ${cfg#*:}"; label=${label%oint-bilateral}
             n=$frames; [ "$spp" = 1 ] || n=$frames16
+            # shellcheck disable=SC2086
             if ! "$rt" render "$(scene_path "$s")" --backend gl --gl-platform egl --size "$size" --spp $spp \
-                --bounces 2 --indirect-scale $scale --repeat "$n" --stats "$tmp/st.json" --aov-stats \
+                --bounces 2 --indirect-scale $scale $up --repeat "$n" --stats "$tmp/st.json" --aov-stats \
                 >"$tmp/r.log" 2>&1; then
-                echo "| $s | | $spp | $scale | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
+                echo "| $s | | $spp | $label | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
                 continue
             fi
             tris=$(json_num "$tmp/st.json" triangles)
-            grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc=$scale -v spp=$spp '{
+            grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc="$label" -v spp=$spp '{
                 for (i = 2; i < NF; i += 2) v[$i] = $(i + 1)
-                tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["compose_ms"]
-                printf "| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", s, t, spp,
-                    sc, v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["compose_ms"], tot, v["frame_ms"],
+                tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["retrace_ms"] + v["compose_ms"]
+                printf "| %s | %s | %d | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", s, t,
+                    spp, sc, v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["retrace_ms"], v["compose_ms"],
+                    tot, v["frame_ms"],
                     (v["gbuffer_ms"] > 0 ? v["gbuffer_traced"] / (v["gbuffer_ms"] * 1e6) : 0),
                     (v["indirect_ms"] > 0 ? v["indirect_traced"] / (v["indirect_ms"] * 1e6) : 0),
                     (v["bounce_rays_max"] > 0 ? v["indirect_traced"] / v["bounce_rays_max"] : 0) }' >>"$md"
