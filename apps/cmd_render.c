@@ -98,9 +98,10 @@ void rt_help_render(FILE *out)
             "                        .rays for K = 1 .. B (what vertex K-1 of the paths traced:\n"
             "                        the ray leaving it and, with --nee, its shadow ray; summed\n"
             "                        over the paths; at scale S pixel (x, y) shows low-res pixel\n"
-            "                        (x/S, y/S)); --stats gets \"traced\" totals per pass (rays,\n"
-            "                        nodes, tris). Not with --frames; the retrace pass is not\n"
-            "                        counted\n"
+            "                        (x/S, y/S)); with a re-trace pass also\n"
+            "                        stats.retrace.bounceK.* (each pixel's own re-traced paths);\n"
+            "                        --stats gets \"traced\" totals per pass (rays, nodes, tris).\n"
+            "                        Not with --frames\n"
             "  --reference REF       compare the image (8-bit sRGB, as `diff` does: this render is\n"
             "                        A, REF is B) with REF (EXR or PNG of the same size): psnr,\n"
             "                        max and rmse on the summary line, and an \"error\" object\n"
@@ -423,11 +424,13 @@ static const char *const g_stat_names[STATS_NAMES] = {"nodes", "tris", "rays"}; 
 
 /* stats_aov.h's records as full-resolution uint32 planes stats.primary.* and stats.bounceK.*
  * (K = 1 .. bounces: the rays leaving vertex K - 1 of the paths): pixel (x, y) carries low-res
- * pixel (x / scale, y / scale), the block of scale x scale pixels it lies in. */
-static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, char (**names)[32], uint32_t **data,
+ * pixel (x / scale, y / scale), the block of scale x scale pixels it lies in; with a re-trace
+ * pass also stats.retrace.bounceK.*, pixel (x, y)'s own re-traced paths (0 where none). */
+static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, char (**names)[48], uint32_t **data,
                               uint32_t *num)
 {
-    const uint32_t w = img->width, h = img->height, s = img->scale, n = STATS_NAMES * (1u + img->aov_bounces);
+    const uint32_t w = img->width, h = img->height, s = img->scale, B = img->aov_bounces;
+    const uint32_t n = STATS_NAMES * (1u + B + (img->aov_retrace ? B : 0u));
     const size_t full = (size_t)w * h;
     *num = 0;
     *planes = calloc(n, sizeof **planes);
@@ -438,16 +441,21 @@ static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, c
     for (uint32_t c = 0; c < n; ++c) {
         const uint32_t group = c / STATS_NAMES, k = c % STATS_NAMES;
         uint32_t *plane = *data + full * c;
+        const int re = group > B;
         if (group == 0)
             snprintf((*names)[c], sizeof (*names)[c], "stats.primary.%s", g_stat_names[k]);
-        else
+        else if (!re)
             snprintf((*names)[c], sizeof (*names)[c], "stats.bounce%u.%s", group, g_stat_names[k]);
+        else
+            snprintf((*names)[c], sizeof (*names)[c], "stats.retrace.bounce%u.%s", group - B, g_stat_names[k]);
+        const size_t ind_end = full + (size_t)img->lo_width * img->lo_height * B;
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x) {
                 const uint32_t lx = x / s < img->lo_width ? x / s : img->lo_width - 1u;
                 const uint32_t ly = y / s < img->lo_height ? y / s : img->lo_height - 1u;
                 const size_t rec = group == 0 ? (size_t)y * w + x
-                                              : full + ((size_t)ly * img->lo_width + lx) * img->aov_bounces + group - 1u;
+                                   : !re      ? full + ((size_t)ly * img->lo_width + lx) * B + group - 1u
+                                              : ind_end + ((size_t)y * w + x) * B + (group - B - 1u);
                 plane[(size_t)y * w + x] = img->aov[STATS_NAMES * rec + k];
             }
         (*planes)[c].name = (*names)[c];
@@ -465,7 +473,7 @@ static rt_status write_outputs(const render_opts *r, char paths[][4096], const r
     rt_status st = RT_OK;
 #ifdef RT_HAVE_EXR
     rt_exr_plane *planes = NULL;
-    char (*names)[32] = NULL;
+    char (*names)[48] = NULL;
     uint32_t *data = NULL, num_planes = 0;
     if (img->aov && any_exr_output(r))
         st = stats_planes(img, &planes, &names, &data, &num_planes);
@@ -605,6 +613,7 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
             st = rt_cpu_render_stats(b->cpu, &kd, frame, &si);
         img->aov = si.aov;
         img->aov_bounces = si.aov_bounces;
+        img->aov_retrace = si.aov_retrace;
         si.aov = NULL;
         rt_cpu_images_free(&si);
     }
@@ -768,12 +777,16 @@ int rt_cmd_render(int argc, char **argv)
         if (r.reference)
             rt_json_printf(&stats, "\"error\": %s, ", err.buf);
         if (img.aov) {
-            uint64_t tg[3], ti[3];
-            rt_cpu_images_traced(&img, tg, ti);
+            uint64_t tg[3], ti[3], tr[3];
+            rt_cpu_images_traced(&img, tg, ti, tr);
             rt_json_printf(&stats, "\"traced\": {\"gbuffer\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}, "
-                                   "\"indirect\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}}, ",
+                                   "\"indirect\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
                            (unsigned long long)tg[2], (unsigned long long)tg[0], (unsigned long long)tg[1],
                            (unsigned long long)ti[2], (unsigned long long)ti[0], (unsigned long long)ti[1]);
+            if (img.aov_retrace)
+                rt_json_printf(&stats, ", \"retrace\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
+                               (unsigned long long)tr[2], (unsigned long long)tr[0], (unsigned long long)tr[1]);
+            rt_json_printf(&stats, "}, ");
         }
         if (r.frames_set)
             rt_json_printf(&stats, "\"frames\": [%s], ", seq.buf ? seq.buf : "");

@@ -47,32 +47,42 @@ typedef struct rt_cpu_images {
     double total_ms;
     /* a statistics frame only (rt_cpu_render_stats, rt_gl_renderer_render_stats), else NULL:
      * core/kernels/stats_aov.h's records, width x height of the G-buffer pass, then lo_width x
-     * lo_height x aov_bounces of the indirect pass, RT_AOV_WORDS uints each */
+     * lo_height x aov_bounces of the indirect pass, then (aov_retrace = 1) width x height x
+     * aov_bounces of the re-trace pass, RT_AOV_WORDS uints each */
     uint32_t *aov;
     uint32_t aov_bounces;
+    uint32_t aov_retrace;
 } rt_cpu_images;
 
 /* The frame's totals of stats_aov.h's records (nodes, tris, rays: its RT_AOV_WORDS = 3 in the
- * RT_AOV_* order, asserted in cpu_stats.c) for the G-buffer pass and the indirect pass: rays are
- * the traced-ray counts of `--stats` and `gl-bench:`. */
-static inline void rt_cpu_images_traced(const rt_cpu_images *img, uint64_t gbuffer[3], uint64_t indirect[3])
+ * RT_AOV_* order, asserted in cpu_stats.c) for the G-buffer, indirect and re-trace passes (zero
+ * without one): rays are the traced-ray counts of `--stats` and `gl-bench:`. */
+static inline void rt_cpu_images_traced(const rt_cpu_images *img, uint64_t gbuffer[3], uint64_t indirect[3],
+                                        uint64_t retrace[3])
 {
     const uint64_t full = (uint64_t)img->width * img->height;
-    const uint64_t all = full + (uint64_t)img->lo_width * img->lo_height * img->aov_bounces;
+    const uint64_t ind = full + (uint64_t)img->lo_width * img->lo_height * img->aov_bounces;
+    const uint64_t all = ind + (img->aov_retrace ? full * img->aov_bounces : 0u);
     for (int k = 0; k < 3; ++k)
-        gbuffer[k] = indirect[k] = 0;
+        gbuffer[k] = indirect[k] = retrace[k] = 0;
     for (uint64_t i = 0; img->aov && i < all; ++i)
         for (int k = 0; k < 3; ++k)
-            (i < full ? gbuffer : indirect)[k] += img->aov[3 * i + (uint64_t)k];
+            (i < full ? gbuffer : i < ind ? indirect : retrace)[k] += img->aov[3 * i + (uint64_t)k];
 }
 
 /* The words of a statistics frame's records (3 a record: stats_aov.h's RT_AOV_WORDS). The
  * kernels index them with a uint, so both renderers refuse a frame of more than 2^32 words (e.g.
  * 16384x16384 with 16 bounces at --indirect-scale 1) rather than let the index wrap. */
 #define RT_AOV_MAX_WORDS (UINT64_C(1) << 32)
+static inline int rt_aov_frame_retrace(const RtFrame *f)
+{
+    return f->upsample == RT_UPSAMPLE_RETRACE && f->scale > 1u;
+}
 static inline uint64_t rt_aov_frame_words(const RtFrame *f)
 {
-    return 3u * ((uint64_t)f->width * f->height + (uint64_t)f->lo_width * f->lo_height * f->bounces);
+    const uint64_t full = (uint64_t)f->width * f->height;
+    return 3u * (full + (uint64_t)f->lo_width * f->lo_height * f->bounces +
+                 (rt_aov_frame_retrace(f) ? full * f->bounces : 0u));
 }
 static inline rt_status rt_aov_frame_check(const char *who, const RtFrame *f)
 {

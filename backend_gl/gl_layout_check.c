@@ -70,7 +70,7 @@ static const rt_gl_layout_member frame_members[] = {
     RT_GL_MEMBER(RtFrame, sigma_normal),    RT_GL_MEMBER(RtFrame, upsample),
     RT_GL_MEMBER(RtFrame, radius),          RT_GL_MEMBER(RtFrame, tile_x0),
     RT_GL_MEMBER(RtFrame, tile_y0),         RT_GL_MEMBER(RtFrame, num_emitters),
-    RT_GL_MEMBER(RtFrame, light_norm),      RT_GL_MEMBER(RtFrame, pad0),
+    RT_GL_MEMBER(RtFrame, light_norm),      RT_GL_MEMBER(RtFrame, aov_vertex_base),
     RT_GL_MEMBER(RtFrame, pad1),            RT_GL_MEMBER(RtFrame, pad2),
 };
 static const rt_gl_layout_member bases_members[] = {

@@ -411,14 +411,18 @@ static rt_status run_paths(rt_gl_renderer *r, rt_pass pass, rt_gl_program *prog,
     return st;
 }
 
-static rt_status run_indirect(rt_gl_renderer *r, const RtFrame *f)
+/* The indirect or the re-trace pass (indirect.comp runs both): the statistics program of the
+ * frame's NEE setting while one runs, else the normal one. */
+static rt_status run_path_pass(rt_gl_renderer *r, rt_pass pass, const RtFrame *f)
 {
     const int nee = (f->flags & RT_FRAME_NEE) != 0u;
+    const int re = pass == RT_PASS_RETRACE;
+    const uint32_t w = re ? f->width : f->lo_width, h = re ? f->height : f->lo_height;
+    const uint32_t spp = re ? rt_retrace_frame(*f).spp : f->spp;
     if (r->aov_on)
-        return run_paths(r, RT_PASS_INDIRECT, r->aov_prog[1 + nee], r->aov_range[1 + nee], f->lo_width, f->lo_height,
-                         f->spp);
-    return run_paths(r, RT_PASS_INDIRECT, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT],
-                     nee ? r->sample_range_nee : r->sample_range, f->lo_width, f->lo_height, f->spp);
+        return run_paths(r, pass, r->aov_prog[1 + nee], r->aov_range[1 + nee], w, h, spp);
+    return run_paths(r, pass, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT], nee ? r->sample_range_nee : r->sample_range,
+                     w, h, spp);
 }
 
 /* One attempt at the passes of a frame; *cut: the loop guard tripped (the images are wrong). */
@@ -429,15 +433,13 @@ static rt_status run_frame(rt_gl_renderer *r, const RtFrame *f, int *cut)
     if (st == RT_OK)
         st = run_pass(r, RT_PASS_GBUFFER, f->width, f->height);
     if (st == RT_OK)
-        st = run_indirect(r, f);
+        st = run_path_pass(r, RT_PASS_INDIRECT, f);
     if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_ROWS, f->width, f->lo_height);
     if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_COLS, f->width, f->height);
-    const int nee = (f->flags & RT_FRAME_NEE) != 0u;
-    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE) /* never counted (stats_aov.h) */
-        st = run_paths(r, RT_PASS_RETRACE, nee ? r->prog_nee : r->prog[RT_PASS_INDIRECT],
-                       nee ? r->sample_range_nee : r->sample_range, f->width, f->height, rt_retrace_frame(*f).spp);
+    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE)
+        st = run_path_pass(r, RT_PASS_RETRACE, f);
     if (st == RT_OK)
         st = run_pass(r, RT_PASS_COMPOSE, f->width, f->height);
     if (st == RT_OK)
@@ -622,6 +624,7 @@ rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, r
     }
     out->aov = aov;
     out->aov_bounces = frame->bounces;
+    out->aov_retrace = (uint32_t)rt_aov_frame_retrace(frame);
     return RT_OK;
 }
 
@@ -679,6 +682,7 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
         if (st == RT_OK) {
             out->aov = si.aov;
             out->aov_bounces = si.aov_bounces;
+            out->aov_retrace = si.aov_retrace;
             si.aov = NULL;
         }
         rt_cpu_images_free(&si);
@@ -703,8 +707,9 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
         const double primary = (double)frame->width * frame->height;
         const double bounce = (double)lo_hits * frame->spp * frame->bounces;
         const double g = out->pass_ms[RT_PASS_GBUFFER], ind = out->pass_ms[RT_PASS_INDIRECT];
-        uint64_t traced_g[3], traced_i[3];
-        rt_cpu_images_traced(out, traced_g, traced_i);
+        uint64_t traced_g[3], traced_i[3], traced_r[3];
+        rt_cpu_images_traced(out, traced_g, traced_i, traced_r);
+        const double rt_ms = out->pass_ms[RT_PASS_RETRACE];
         if (report && !run->quiet) {
             const rt_gl_info *info = rt_gl_get_info(gl);
             fprintf(report, "render: GL %s (%s), %s; %u frame%s%s\n", info->renderer, info->version,
@@ -722,18 +727,21 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                             "compose_ms %.4f retrace_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu "
                             "frame_ms %.4f timer %s spp_per_dispatch %u",
                     counted, out->pass_ms[RT_PASS_GBUFFER], out->pass_ms[RT_PASS_INDIRECT], out->pass_ms[RT_PASS_ROWS],
-                    out->pass_ms[RT_PASS_COLS], out->pass_ms[RT_PASS_COMPOSE], out->pass_ms[RT_PASS_RETRACE], primary, bounce, (unsigned long long)rt_gl_renderer_scene_bytes(r), wall,
+                    out->pass_ms[RT_PASS_COLS], out->pass_ms[RT_PASS_COMPOSE], rt_ms, primary, bounce,
+                    (unsigned long long)rt_gl_renderer_scene_bytes(r), wall,
                     rt_gl_timer_uses_wall(gl) ? "wall" : "query", chunk);
             /* from the untimed statistics frame: rays traced, not issued */
             if (out->aov)
-                fprintf(report, " gbuffer_traced %llu indirect_traced %llu", (unsigned long long)traced_g[2],
-                        (unsigned long long)traced_i[2]);
+                fprintf(report, " gbuffer_traced %llu indirect_traced %llu retrace_traced %llu",
+                        (unsigned long long)traced_g[2], (unsigned long long)traced_i[2],
+                        (unsigned long long)traced_r[2]);
             fprintf(report, "\n");
             if (out->aov)
                 fprintf(report, "render: traced (one statistics frame) gbuffer %llu rays, %.1f Mrays/s; indirect %llu "
-                                "rays, %.1f Mrays/s\n",
+                                "rays, %.1f Mrays/s; retrace %llu rays, %.1f Mrays/s\n",
                         (unsigned long long)traced_g[2], g > 0.0 ? (double)traced_g[2] / (g * 1e3) : 0.0,
-                        (unsigned long long)traced_i[2], ind > 0.0 ? (double)traced_i[2] / (ind * 1e3) : 0.0);
+                        (unsigned long long)traced_i[2], ind > 0.0 ? (double)traced_i[2] / (ind * 1e3) : 0.0,
+                        (unsigned long long)traced_r[2], rt_ms > 0.0 ? (double)traced_r[2] / (rt_ms * 1e3) : 0.0);
         }
     }
     free(samples);

@@ -116,5 +116,6 @@ rt_status rt_frame_make(const rt_scene *scene, const rt_frame_options *opt, RtFr
     out->radius = opt->radius;
     out->tile_x0 = 0;
     out->tile_y0 = 0;
+    out->aov_vertex_base = out->width * out->height;
     return RT_OK;
 }

@@ -139,11 +139,11 @@ run() {
         echo "the first dispatch to the GPU's finish of the last (readback excluded): the check that the passes add up."
         echo "Grays/s: rays traced (traversal queries on usable rays, self-hit re-queries and --nee shadow rays"
         echo "included), counted by one more, untimed frame through the statistics programs (\`render --aov-stats\`,"
-        echo "the gl-bench line's gbuffer_traced / indirect_traced), / that pass's GPU time (the normal programs';"
+        echo "the gl-bench line's gbuffer_traced / indirect_traced / retrace_traced), / that pass's GPU time (the normal programs';"
         echo "G-buffer shading included). 'traced / issued' = bounce rays traced / the old upper bound (low-res hit"
         echo "pixels x spp x bounces), which this table showed as 'bounce Mrays/s (<=)' before."
         echo "Upsampling: 'jb' = --upsample joint-bilateral, the paper's configuration at scale 2; 'retrace' = the"
-        echo "default, whose re-trace pass's rays are not counted (bounce Grays/s: the indirect pass's alone)."
+        echo "default (bounce Grays/s: the indirect and re-trace passes' rays over their GPU time together)."
         echo
         echo "| scene | triangles | spp | scale | gbuffer | indirect | rows | cols | retrace | compose | sum | frame | primary Grays/s | bounce Grays/s | traced / issued |"
         echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
@@ -171,7 +171,8 @@ run() {
                     spp, sc, v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["retrace_ms"], v["compose_ms"],
                     tot, v["frame_ms"],
                     (v["gbuffer_ms"] > 0 ? v["gbuffer_traced"] / (v["gbuffer_ms"] * 1e6) : 0),
-                    (v["indirect_ms"] > 0 ? v["indirect_traced"] / (v["indirect_ms"] * 1e6) : 0),
+                    (v["indirect_ms"] + v["retrace_ms"] > 0 ?
+                        (v["indirect_traced"] + v["retrace_traced"]) / ((v["indirect_ms"] + v["retrace_ms"]) * 1e6) : 0),
                     (v["bounce_rays_max"] > 0 ? v["indirect_traced"] / v["bounce_rays_max"] : 0) }' >>"$md"
         done
     done

@@ -1,7 +1,7 @@
 # render --aov-stats (core/kernels/stats_aov.h): test_aov_stats compares the CPU's and GL's
 # statistics records word for word and each statistics frame's images with the normal ones', bit
 # for bit (builtin:cornell with --nee and at scale 1, DamagedHelmet; 2 bounces, 2 spp; one
-# dispatch per path); aov_stats_cli checks the EXR channels, their block mapping, the --stats
+# dispatch per path; the re-trace pass's records too); aov_stats_cli checks the EXR channels, their block mapping, the --stats
 # totals and the gl-bench line through the CLI (tests/aov_stats_check.py). About 50 s together.
 set(RT_AOV_ENV "LP_NUM_THREADS=2;MESA_SHADER_CACHE_DISABLE=true")
 if(TEST test_aov_stats)
@@ -15,7 +15,7 @@ if(TARGET ropetrace AND TARGET rt_backend_gl AND RT_WITH_EXR)
              COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
                      ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_cli)
     # posed frames (issue 12 item 7: node counts equal on every pixel): a skinned mesh, its tree
-    # refit, and a rigid animation, its scene tree refit
+    # refit, and a rigid animation, its scene tree refit (joint-bilateral: no re-trace records)
     add_test(NAME aov_stats_cli_cesiumman_t05
              COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
                      ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_cman ${RT_SHARED_DIR}/scenes/cesium_man/CesiumMan.glb
@@ -23,7 +23,8 @@ if(TARGET ropetrace AND TARGET rt_backend_gl AND RT_WITH_EXR)
     add_test(NAME aov_stats_cli_truck_t06
              COMMAND ${RT_PYTHON3_AOV} ${CMAKE_CURRENT_SOURCE_DIR}/aov_stats_check.py $<TARGET_FILE:ropetrace>
                      ${RT_OIIOTOOL} ${CMAKE_BINARY_DIR}/aov_stats_truck
-                     ${RT_SHARED_DIR}/scenes/cesium_milk_truck/CesiumMilkTruck.glb --time 0.6)
+                     ${RT_SHARED_DIR}/scenes/cesium_milk_truck/CesiumMilkTruck.glb --time 0.6
+                     --upsample joint-bilateral)
     set_tests_properties(aov_stats_cli aov_stats_cli_cesiumman_t05 aov_stats_cli_truck_t06 PROPERTIES
                          ENVIRONMENT "${RT_AOV_ENV}" TIMEOUT 180)
   endif()

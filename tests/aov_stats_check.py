@@ -4,13 +4,15 @@ order on both): usage: aov_stats_check.py ROPETRACE OIIOTOOL WORKDIR [SCENE [REN
 (default builtin:cornell; e.g. a shared scene posed with --time T: the per-pixel node counts of a
 posed frame, refit trees included, are the same on both backends)
 
-  channels  each EXR has exactly stats.primary.{nodes,tris,rays} and stats.bounceK.* for K = 1..B;
+  channels  each EXR has exactly stats.primary.{nodes,tris,rays} and stats.bounceK.* for K = 1..B,
+            and with the re-trace pass (the default --upsample retrace) stats.retrace.bounceK.*;
             a render without --aov-stats has none and its --stats no "traced";
   backends  every stats channel of the CPU's EXR equals the GL's, and the --stats "traced" objects
-            are equal; the gl-bench line's gbuffer_traced / indirect_traced are those rays;
+            are equal; the gl-bench line's gbuffer_traced / indirect_traced / retrace_traced are
+            those rays;
   mapping   primary rays sum to the pixel count; each bounce channel is constant over the scale x
             scale block of the low-res pixel it shows, and the blocks' values sum (over K) to the
-            indirect pass's traced totals.
+            indirect pass's traced totals; the retrace channels sum to the re-trace pass's.
 Channels are read with oiiotool (uint32 read back as normalised float, scaled back exactly for
 counts below 2^24)."""
 import json, os, re, subprocess, sys
@@ -70,8 +72,12 @@ def main():
     plain_exr, plain_js = os.path.join(work, "plain.exr"), os.path.join(work, "plain.json")
     run([exe] + base + ["--quiet", "-o", plain_exr, "--stats", plain_js])
 
+    extra = sys.argv[5:]
+    mode = extra[extra.index("--upsample") + 1] if "--upsample" in extra else "retrace"
+    retrace = S > 1 and mode == "retrace"
     want = sorted(["stats.primary." + n for n in NAMES] +
-                  ["stats.bounce%d.%s" % (k, n) for k in range(1, B + 1) for n in NAMES])
+                  ["stats.bounce%d.%s" % (k, n) for k in range(1, B + 1) for n in NAMES] +
+                  (["stats.retrace.bounce%d.%s" % (k, n) for k in range(1, B + 1) for n in NAMES] if retrace else []))
     for be, (exr, _, _) in out.items():
         got = sorted(c for c in channels(oiio, exr) if c.startswith("stats."))
         if got != want:
@@ -84,10 +90,13 @@ def main():
     tc, tg = out["cpu"][1].get("traced"), out["gl"][1].get("traced")
     if tc is None or tc != tg:
         fail("--stats traced: cpu %s, gl %s" % (tc, tg))
-    m = re.search(r"gl-bench:.* gbuffer_traced (\d+) indirect_traced (\d+)", out["gl"][2])
+    if tg and ("retrace" in tg) != retrace:
+        fail("--stats traced: a retrace entry %s with --upsample %s" % ("retrace" in tg, mode))
+    m = re.search(r"gl-bench:.* gbuffer_traced (\d+) indirect_traced (\d+) retrace_traced (\d+)", out["gl"][2])
     if not m:
-        fail("no gbuffer_traced/indirect_traced on the gl-bench line:\n" + out["gl"][2])
-    elif tg and (int(m.group(1)), int(m.group(2))) != (tg["gbuffer"]["rays"], tg["indirect"]["rays"]):
+        fail("no gbuffer_traced/indirect_traced/retrace_traced on the gl-bench line:\n" + out["gl"][2])
+    elif tg and (int(m.group(1)), int(m.group(2)), int(m.group(3))) != (
+            tg["gbuffer"]["rays"], tg["indirect"]["rays"], tg.get("retrace", {"rays": 0})["rays"]):
         fail("gl-bench traced %s, --stats %s" % (m.groups(), tg))
 
     planes = {be: read_stats(oiio, exr, work) for be, (exr, _, _) in out.items()}
@@ -113,8 +122,14 @@ def main():
                 total += sum(ch[y][x] for y in range(0, H, S) for x in range(0, W, S))
             if total != tc["indirect"][n]:
                 fail("stats.bounce*.%s blocks sum to %d, traced indirect %s %d" % (n, total, n, tc["indirect"][n]))
+            if retrace:
+                rtotal = sum(sum(map(sum, p["stats.retrace.bounce%d.%s" % (k, n)])) for k in range(1, B + 1))
+                if rtotal != tc["retrace"][n]:
+                    fail("stats.retrace.bounce*.%s sum to %d, traced retrace %s %d" % (n, rtotal, n, tc["retrace"][n]))
         if tc["indirect"]["rays"] == 0:
             fail("no indirect ray traced: the check tests nothing")
+        if retrace and tc["retrace"]["rays"] == 0:
+            fail("no re-trace ray traced: the retrace check tests nothing")
     print("aov_stats_check: traced %s; %d failure(s)" % (tc, len(failures)))
     sys.exit(1 if failures else 0)
 

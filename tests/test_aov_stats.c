@@ -11,7 +11,10 @@
  *            rt_camera_ray in this test (traverse.h's counters, counted here);
  *   indirect a low-res pixel whose G-buffer sample misses traced nothing; a vertex traces per
  *            path at most its shadow ray (--nee) and a spawned ray, which re-queries at most
- *            once (spawn.h): rays <= spp x (2 + nee); the frame traced some bounce rays.
+ *            once (spawn.h): rays <= spp x (2 + nee); the frame traced some bounce rays;
+ *   retrace  (scale 2, the default --upsample retrace) a pixel rt_retrace_needed does not pick
+ *            traced nothing, the others at most spp/4 x (2 + nee) rays a vertex, some did;
+ *   totals   rt_cpu_images_traced's sums are the records'.
  * ctest sets RT_GL_SPP_PER_DISPATCH=1, so the GL counts are summed over one dispatch per path. */
 #include "rt_test.h"
 #include "rt_test_scene.h"
@@ -20,6 +23,7 @@
 #include "core/rt_frame.h"
 #include "core/kernels/camera.h"
 #include "core/kernels/stats_aov.h"
+#include "core/kernels/retrace.h"
 #include "io/rt_io.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -76,7 +80,11 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
     const size_t full = (size_t)w * h, lo = (size_t)frame.lo_width * frame.lo_height;
     CHECK(!memcmp(cpu.color, gl.color, full * sizeof *cpu.color), "%s: GL colour differs from the CPU's", tag);
 
-    const size_t records = full + lo * frame.bounces;
+    const int retrace = frame.upsample == RT_UPSAMPLE_RETRACE && scale > 1u;
+    CHECK(cpus.aov_retrace == (uint32_t)retrace && gls.aov_retrace == (uint32_t)retrace, "%s: retrace records %u/%u",
+          tag, cpus.aov_retrace, gls.aov_retrace);
+    const size_t ind_end = full + lo * frame.bounces;
+    const size_t records = ind_end + (retrace ? full * frame.bounces : 0u);
     CHECK(records == rt_aov_records(frame), "%s: %zu records, stats_aov.h counts %u", tag, records,
           rt_aov_records(frame));
     size_t differ = 0;
@@ -88,10 +96,14 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
             if (rec < full)
                 printf("  %s: G-buffer record of pixel (%zu, %zu) word %zu: CPU %u, GL %u\n", tag, rec % w, rec / w,
                        i % RT_AOV_WORDS, cpus.aov[i], gls.aov[i]);
-            else
+            else if (rec < ind_end)
                 printf("  %s: indirect record of low-res pixel %zu, vertex %zu, word %zu: CPU %u, GL %u\n", tag,
                        (rec - full) / frame.bounces, (rec - full) % frame.bounces, i % RT_AOV_WORDS, cpus.aov[i],
                        gls.aov[i]);
+            else
+                printf("  %s: retrace record of pixel %zu, vertex %zu, word %zu: CPU %u, GL %u\n", tag,
+                       (rec - ind_end) / frame.bounces, (rec - ind_end) % frame.bounces, i % RT_AOV_WORDS,
+                       cpus.aov[i], gls.aov[i]);
         }
     }
     CHECK(differ == 0, "%s: %zu record words differ between GL and CPU", tag, differ);
@@ -125,15 +137,40 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
     CHECK(miss_bad == 0, "%s: %zu indirect records of primary misses are not zero", tag, miss_bad);
     CHECK(over == 0, "%s: %zu indirect records count more rays than a vertex can trace", tag, over);
     CHECK(bounce_rays > 0, "%s: no bounce ray traced: the case tests nothing", tag);
-    uint64_t tg[3], ti[3];
-    rt_cpu_images_traced(&gls, tg, ti);
+    uint64_t retrace_rays = 0;
+    if (retrace) {
+        RtRenderData imgs = view;
+        imgs.gbuf = cpus.gbuf;
+        imgs.lowres = cpus.lowres;
+        RtKernelData ki = kd;
+        ki.render = &imgs;
+        const uint32_t rspp = rt_retrace_frame(frame).spp;
+        size_t idle_bad = 0, rover = 0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x) {
+                const int picked = rt_retrace_needed(&ki, frame, x, y);
+                for (uint32_t b = 0; b < frame.bounces; ++b) {
+                    const uint32_t *a = cpus.aov + RT_AOV_WORDS * (ind_end + ((size_t)y * w + x) * frame.bounces + b);
+                    idle_bad += !picked && (a[0] | a[1] | a[2]);
+                    rover += a[RT_AOV_RAYS] > rspp * (2u + (nee ? 1u : 0u));
+                    retrace_rays += a[RT_AOV_RAYS];
+                }
+            }
+        CHECK(idle_bad == 0, "%s: %zu retrace records of pixels not re-traced are not zero", tag, idle_bad);
+        CHECK(rover == 0, "%s: %zu retrace records count more rays than a vertex can trace", tag, rover);
+        CHECK(retrace_rays > 0, "%s: no re-trace ray counted: the case tests nothing", tag);
+    }
+    uint64_t tg[3], ti[3], tr[3];
+    rt_cpu_images_traced(&gls, tg, ti, tr);
+    CHECK(tr[RT_AOV_RAYS] == retrace_rays, "%s: retrace totals %llu, records %llu", tag, (unsigned long long)tr[2],
+          (unsigned long long)retrace_rays);
     CHECK(tg[RT_AOV_RAYS] == full, "%s: %llu camera rays traced for %zu pixels", tag, (unsigned long long)tg[2], full);
     CHECK(ti[RT_AOV_RAYS] == bounce_rays, "%s: traced totals %llu, records %llu", tag, (unsigned long long)ti[2],
           (unsigned long long)bounce_rays);
     printf("aov-stats: %-52s | primary %.1f nodes/ray, %.2f tris/ray | indirect %llu rays, %.1f nodes/ray | "
-           "records %s\n",
+           "retrace %llu rays | records %s\n",
            tag, (double)tg[0] / (double)full, (double)tg[1] / (double)full, (unsigned long long)ti[2],
-           ti[2] ? (double)ti[0] / (double)ti[2] : 0.0, differ ? "DIFFER" : "identical");
+           ti[2] ? (double)ti[0] / (double)ti[2] : 0.0, (unsigned long long)tr[2], differ ? "DIFFER" : "identical");
     rt_cpu_images_free(&cpu);
     rt_cpu_images_free(&cpus);
     rt_cpu_images_free(&gl);

@@ -101,7 +101,8 @@ RT_STRUCT_BEGIN(RtFrame)
     uint tile_y0;
     uint num_emitters;    /* RT_FRAME_NEE: entries of b_emitters */
     float light_norm;     /* RT_FRAME_NEE: 1 / sum of the emitters' selection weights (light.h) */
-    uint pad0;
+    uint aov_vertex_base; /* stats_aov.h: the first path-vertex record of the pass (rt_frame_make:
+                           * width * height; rt_retrace_frame: after the indirect pass's) */
     uint pad1;
     uint pad2;
 RT_STRUCT_END(RtFrame)

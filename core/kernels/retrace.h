@@ -30,6 +30,7 @@ RT_FN RtFrame rt_retrace_frame(RtFrame f)
     r.lo_width = f.width;
     r.lo_height = f.height;
     r.seed = f.seed ^ RT_RETRACE_SEED_XOR;
+    r.aov_vertex_base = f.aov_vertex_base + f.lo_width * f.lo_height * f.bounces;
     return r;
 }
 

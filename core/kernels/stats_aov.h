@@ -11,10 +11,13 @@
  * queries on usable rays, so a spawned ray that re-queries past its own triangle counts twice).
  *   G-buffer: full-resolution pixel (x, y), the camera ray: record y * width + x;
  *   indirect: low-res pixel p = ly * lo_width + lx, vertex b (0: the primary hit) of every path,
- *             summed over the frame's paths: record width * height + p * bounces + b; vertex b
- *             counts what it traces: its next-event shadow ray (--nee) and the ray leaving it.
- * Integer sums, so any split of the paths over dispatches gives the same counts. The retrace pass
- * (retrace.h) is not counted. Storage: RT_AOV_STAT (render_layout.h): on GL the array after
+ *             summed over the frame's paths: record f.aov_vertex_base (= width * height) + p *
+ *             bounces + b; vertex b counts what it traces: its next-event shadow ray (--nee) and
+ *             the ray leaving it;
+ *   retrace:  with --upsample retrace at scale > 1, the re-trace pass's paths the same way, by
+ *             full-res pixel p = y * width + x, after the indirect pass's records
+ *             (rt_retrace_frame's aov_vertex_base); zero for the pixels it does not re-trace.
+ * Integer sums, so any split of the paths over dispatches gives the same counts. Storage: RT_AOV_STAT (render_layout.h): on GL the array after
  * loop_guard.h's two words at binding 15 (a 17th storage block would exceed llvmpipe's 16 in the
  * next-event indirect pass), in C RtRenderData.aov. */
 #ifndef RT_KERNELS_STATS_AOV_H
@@ -42,10 +45,13 @@ RT_FN RtTraceStats rt_aov_zero(void)
     return st;
 }
 
-/* Records of a frame: the G-buffer's, then the indirect pass's. */
+/* Records of a frame: the G-buffer's, the indirect pass's, then the re-trace pass's (if any). */
 RT_FN uint rt_aov_records(RtFrame f)
 {
-    return f.width * f.height + f.lo_width * f.lo_height * f.bounces;
+    uint n = f.width * f.height + f.lo_width * f.lo_height * f.bounces;
+    if (f.upsample == RT_UPSAMPLE_RETRACE && f.scale > 1u)
+        n = n + f.width * f.height * f.bounces;
+    return n;
 }
 
 RT_FN void rt_aov_add(RT_KG kg, uint record, RtTraceStats st)
@@ -69,7 +75,7 @@ RT_FN void rt_aov_gbuffer(RT_KG kg, RtFrame f, uint x, uint y, RtTraceStats st)
 
 RT_FN void rt_aov_vertex(RT_KG kg, RtFrame f, uint pixel, uint b, RtTraceStats st)
 {
-    rt_aov_add(kg, f.width * f.height + pixel * f.bounces + b, st);
+    rt_aov_add(kg, f.aov_vertex_base + pixel * f.bounces + b, st);
 }
 
 #endif
