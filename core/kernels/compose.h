@@ -2,7 +2,8 @@
  *
  * Compose (linear radiance, for EXR): colour = G-buffer emission + RT_UPSAMPLED.rgb *
  * rt_demod_factor_of(frame, G-buffer texel) (demod.h: max(albedo, RT_DEMOD_MIN) per channel;
- * with --upsample retrace the directional albedo; the factor indirect.h divided by); a miss is its emission (the environment) alone. w = 1.
+ * with --upsample retrace the directional albedo; the factor indirect.h divided by); a miss is
+ * its emission (the environment) alone. w = 1.
  *
  * Tone map (PNG): no exposure or curve: clamp each channel to [0, 1] (NaN -> 0), then the exact
  * sRGB OETF rounded to 8 bits, round(255 * OETF(c)), evaluated without pow by counting the

@@ -1,6 +1,7 @@
 /* demod.h - the factor the indirect term is demodulated by (indirect.h divides by it, compose.h
- * multiplies by it; material.h explains why). A header of its own, free of buffer accesses, so that compose.h does not pull the scene and material buffers in: a compute shader
- * may have at most 16 active storage blocks. */
+ * multiplies by it; material.h explains why). A header of its own, free of buffer accesses, so
+ * that compose.h does not pull the scene and material buffers in: a compute shader may have at
+ * most 16 active storage blocks. */
 #ifndef RT_KERNELS_DEMOD_H
 #define RT_KERNELS_DEMOD_H
 #include "render_layout.h"
@@ -31,7 +32,8 @@ RT_FN vec3 rt_demod_factor_of(RtFrame f, RtGBufferTexel g)
     vec3 a = make_vec3(g.albedo[0], g.albedo[1], g.albedo[2]);
     if (f.upsample != RT_UPSAMPLE_RETRACE)
         return rt_demod_factor(a);
-    RT_PRECISE vec3 v = rt_normalize3(make_vec3(f.cam_pos[0] - g.pos[0], f.cam_pos[1] - g.pos[1], f.cam_pos[2] - g.pos[2]));
+    RT_PRECISE vec3 v =
+        rt_normalize3(make_vec3(f.cam_pos[0] - g.pos[0], f.cam_pos[1] - g.pos[1], f.cam_pos[2] - g.pos[2]));
     RT_PRECISE float c = rt_clampf(g.ns[0] * v.x + g.ns[1] * v.y + g.ns[2] * v.z, 0.0f, 1.0f);
     /* Karis's constants, as floats' bits: c0 = (-1, -0.0275, -0.572, 0.022), c1 = (1, 0.0425,
      * 1.04, -0.04), exp2(-9.28 c) = exp(-6.4324 c) */

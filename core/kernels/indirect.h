@@ -22,8 +22,9 @@
  * DEMODULATED: the first weight (the primary hit's BSDF sample weight, base colour for Lambert
  * and F G2/G1 for the metal lobe) is divided per channel by rt_demod_factor_of(f, texel) =
  * max(albedo, RT_DEMOD_MIN) (demod.h; with --upsample retrace the directional albedo), and
- * compose.h multiplies by the same factor of the same G-buffer texel: at scale 1 the composed image is the un-demodulated estimate up to rounding,
- * and at scale 2 texture detail of the primary hit stays at full resolution.
+ * compose.h multiplies by the same factor of the same G-buffer texel: at scale 1 the composed
+ * image is the un-demodulated estimate up to rounding, and at scale 2 texture detail of the
+ * primary hit stays at full resolution.
  * Result: rgb = the mean over paths, w = 1 (a hit, valid for upsampling) or 0 (primary miss, or
  * with --upsample retrace a glossy hit, which the re-trace pass traces at full resolution).
  *

@@ -8,7 +8,7 @@
 
 /* A sample agrees with a pixel when the range weights that carry it there, from the sample to
  * the rows pass's guide and from the guide to the pixel, multiply to at least 0.75 (with the
- * default sigmas, rt_frame.h: a depth step of ~5 % or a crease of ~19 degrees on either step
+ * default sigmas, rt_frame.h: a depth step of ~5 % or a crease of ~15 degrees on either step
  * is too much), the pixel lies on the sample's tangent plane and both have the pixel's class.
  * With at least RT_RETRACE_PAIR_PATHS re-trace paths, a pixel between samples needs two
  * agreeing ones: one alone is a nearest-neighbour copy, which carries the light of another
