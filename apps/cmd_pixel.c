@@ -235,7 +235,8 @@ static struct {
     long only;      /* --sample K, or -1: every sample */
     long open_s;    /* the sample whose object is open, or -1 */
     int bounce_open;
-} g_path = {0, -1, -1, 0};
+    int cap;        /* 1: the chosen sample's vertices fill the step log (the indirect pass's) */
+} g_path = {0, -1, -1, 0, 1};
 
 static int path_shown(unsigned s) { return g_path.on && (g_path.only < 0 || (long)s == g_path.only); }
 
@@ -260,7 +261,7 @@ static void path_scatter(unsigned s, unsigned b, const RtShadePoint *sp, float u
                          const RtBsdfSample *bs, vec3 w, vec3 thr)
 {
     /* the ray leaving this vertex is traced next (indirect.h), after nothing else is */
-    if (g_path.on && s == g_cap.sample && 1u + b < g_cap.nlogs)
+    if (g_path.on && g_path.cap && s == g_cap.sample && 1u + b < g_cap.nlogs)
         g_cap.cur = (int)(1u + b);
     if (!path_shown(s))
         return;
@@ -353,7 +354,8 @@ void rt_help_pixel(FILE *out)
             "                        | retrace (default)\n"
             "  --seed S              random seed (default 0)\n"
             "  --frame K             frame index keying the random numbers, as render's (default 0)\n"
-            "  --sample K            print only indirect sample K (all are still computed)\n"
+            "  --sample K            print only sample K of the indirect and re-trace paths (all\n"
+            "                        are still computed)\n"
             "  --bounce B            also the ray leaving vertex B (0: the primary hit) of path K\n"
             "                        (--sample, default 0): ray, hit, statistics, --steps\n"
             "  --backend cpu|gl|both cpu (default): the kernels in C; gl: the same frame on the GL\n"
@@ -884,6 +886,8 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     em_pair("continues", sx, sy);
     if (gs->inst == RT_INVALID_ID)
         em_str("note", "its primary ray missed: no paths, value 0 (w = 0)");
+    else if (f->upsample == RT_UPSAMPLE_RETRACE && s > 1u && (rt_retrace_class(*gs) & RT_RETRACE_GLOSSY) != 0u)
+        em_str("note", "glossy, with --upsample retrace: no paths here (w = 0), the re-trace pass traces its pixels");
     else if (f->bounces == 0u)
         em_str("note", "--bounces 0: no paths, value (0, 0, 0, 1)");
     em_open("samples", 1, 0);
@@ -942,9 +946,16 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
         }
         if (rt_retrace_needed(kd, *f, x, y)) {
             em_vec4("interpolated", im->upsampled[(size_t)y * f->width + x]);
-            em_str("retrace", "yes: no low-res sample of the cell agrees with the guide; the value is "
-                   "a full-resolution path trace (paths not logged)");
+            em_str("retrace", "yes: too few low-res samples of the cell agree with the guide; the value is "
+                   "the full-resolution path trace of retrace_samples (spp / scale^2 paths)");
+            em_open("retrace_samples", 1, 0);
+            g_path.on = 1;
+            g_path.cap = 0; /* --bounce and --steps stay the indirect pass's */
+            g_path.only = p->sample;
             im->upsampled[(size_t)y * f->width + x] = rt_retrace_pixel(kd, *f, x, y);
+            g_path.on = 0;
+            g_path.cap = 1;
+            em_close(1);
         }
     }
     em_vec4("value", im->upsampled[(size_t)y * f->width + x]);

@@ -5,7 +5,8 @@ exact: render EXRs (builtin:cornell at indirect scale 1 and 2, SimpleInstancing 
        require `pixel --compare` to call several pixels equal bit for bit (the comparison is done
        in C against rt_exr_read_rgb, float32 as written); the pixels must include hits, odd
        coordinates (upsampled between samples) and non-black values, and a render with another
-       seed must be reported DIFFERENT with exit 1.
+       seed must be reported DIFFERENT with exit 1; at scale 2 (the default --upsample retrace)
+       some pixels are re-traced and list their spp / 4 re-trace paths.
 steps: --steps: the logged node visits equal the statistics (nodes, boxes, tris), the last
        accepted triangle is the reported hit, the text log has the same count; --sample K prints
        only sample K and does not change the value."""
@@ -42,14 +43,15 @@ def exact():
     cornell = ["builtin:cornell", "--size", "64x48", "--spp", "16"]
     gltf = [GLTF, "--size", "80x48", "--spp", "4", "--env", "0.8,0.7,0.6"]
     cases = [  # (configuration, indirect scale, pixels)
-        (cornell + ["--seed", "3", "--indirect-scale", "2"], 2, [(31, 23), (7, 5), (20, 30), (63, 47), (45, 12)]),
+        (cornell + ["--seed", "3", "--indirect-scale", "2"], 2,
+         [(31, 23), (7, 5), (20, 30), (63, 47), (45, 12), (49, 11), (17, 27), (33, 19)]),
         (cornell + ["--seed", "3", "--indirect-scale", "1"], 1, [(0, 0), (20, 20), (30, 40), (12, 8)]),
         (gltf, 2, [(40, 24), (41, 25), (50, 35), (45, 27)]),
     ]
     for n, (cfg, scale, pixels) in enumerate(cases):
         exr = os.path.join(OUT, f"case{n}.exr")
         run(["render"] + cfg + ["--quiet", "-o", exr])
-        hits = odd = lit = 0
+        hits = odd = lit = retraced = 0
         for x, y in pixels:
             d = pixel_json(cfg, x, y, ["--compare", exr])
             if d is None:
@@ -61,7 +63,13 @@ def exact():
             hits += hit
             odd += hit and (x % 2 == 1 or y % 2 == 1)
             lit += hit and max(d["indirect"]["value"][:3]) > 0
+            if "retrace" in d["upsample"]:
+                retraced += 1
+                spp = int(cfg[cfg.index("--spp") + 1])
+                got = len(d["upsample"].get("retrace_samples", []))
+                check(got == max(spp // 4, 1), f"case {n} ({x},{y}): {got} re-trace paths listed, spp {spp}")
         check(hits >= 3 and lit >= 2, f"case {n}: only {hits} hits, {lit} with indirect light: a weak test")
+        check(n != 0 or retraced >= 2, f"case {n}: {retraced} re-traced pixels: the re-trace pass is untested")
         check(scale == 1 or odd >= 1, f"case {n}: no odd hit pixel (nothing between upsampling samples)")
     # the comparison can fail: another seed changes the indirect light
     other = os.path.join(OUT, "seed4.exr")
