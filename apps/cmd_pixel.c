@@ -886,7 +886,7 @@ static vec4 explain(const RtKernelData *kd0, const RtRenderData *view, const RtF
     em_pair("continues", sx, sy);
     if (gs->inst == RT_INVALID_ID)
         em_str("note", "its primary ray missed: no paths, value 0 (w = 0)");
-    else if (f->upsample == RT_UPSAMPLE_RETRACE && s > 1u && (rt_retrace_class(*gs) & RT_RETRACE_GLOSSY) != 0u)
+    else if (rt_retrace_skips_sample(*f, *gs))
         em_str("note", "glossy, with --upsample retrace: no paths here (w = 0), the re-trace pass traces its pixels");
     else if (f->bounces == 0u)
         em_str("note", "--bounces 0: no paths, value (0, 0, 0, 1)");

@@ -431,7 +431,7 @@ static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, c
 {
     const uint32_t w = img->width, h = img->height, s = img->scale, B = img->aov_bounces;
     const uint32_t n = STATS_NAMES * (1u + B + (img->aov_retrace ? B : 0u));
-    const size_t full = (size_t)w * h;
+    const size_t full = (size_t)w * h, ind_end = full + (size_t)img->lo_width * img->lo_height * B;
     *num = 0;
     *planes = calloc(n, sizeof **planes);
     *names = calloc(n, sizeof **names);
@@ -448,7 +448,6 @@ static rt_status stats_planes(const rt_cpu_images *img, rt_exr_plane **planes, c
             snprintf((*names)[c], sizeof (*names)[c], "stats.bounce%u.%s", group, g_stat_names[k]);
         else
             snprintf((*names)[c], sizeof (*names)[c], "stats.retrace.bounce%u.%s", group - B, g_stat_names[k]);
-        const size_t ind_end = full + (size_t)img->lo_width * img->lo_height * B;
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x) {
                 const uint32_t lx = x / s < img->lo_width ? x / s : img->lo_width - 1u;

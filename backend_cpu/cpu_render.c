@@ -163,7 +163,7 @@ static rt_status render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     }
     if (stats) {
         out->aov_bounces = frame->bounces;
-        out->aov_retrace = (uint32_t)rt_aov_frame_retrace(frame);
+        out->aov_retrace = rt_frame_retraces(*frame);
         out->aov = calloc(rt_aov_frame_words(frame), sizeof *out->aov);
     }
     if (!out->gbuf || !out->lowres || !out->color || !out->upsampled || (s > 1u && !out->rows) || (stats && !out->aov)) {
@@ -196,7 +196,7 @@ static rt_status render(rt_cpu_renderer *r, const RtKernelData *kd, const RtFram
     }
     /* in place: a pixel's re-trace reads only its own upsampled value (and the G-buffer and
      * low-res image, which no one writes now) */
-    if (s > 1u && frame->upsample == RT_UPSAMPLE_RETRACE)
+    if (rt_frame_retraces(*frame))
         out->pass_ms[RT_PASS_RETRACE] = run_pass(r, &c, RT_PASS_RETRACE, w, h,
                                                  stats ? rt_cpu_retrace_stats_pixel : rt_retrace_pixel, out->upsampled);
     out->pass_ms[RT_PASS_COMPOSE] = run_pass(r, &c, RT_PASS_COMPOSE, w, h, rt_compose_pixel, out->color);

@@ -1,5 +1,5 @@
-/* cpu_stats.h - cpu_stats.c's passes: rt_gbuffer_pixel, rt_indirect_pixel and rt_retrace_pixel that also add
- * their traversal statistics to kg->render->aov (core/kernels/stats_aov.h). */
+/* cpu_stats.h - cpu_stats.c's passes: rt_gbuffer_pixel, rt_indirect_pixel and rt_retrace_pixel
+ * that also add their traversal statistics to kg->render->aov (core/kernels/stats_aov.h). */
 #ifndef RT_CPU_STATS_H
 #define RT_CPU_STATS_H
 #include "core/kernels/render_layout.h"

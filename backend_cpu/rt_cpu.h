@@ -74,15 +74,11 @@ static inline void rt_cpu_images_traced(const rt_cpu_images *img, uint64_t gbuff
  * kernels index them with a uint, so both renderers refuse a frame of more than 2^32 words (e.g.
  * 16384x16384 with 16 bounces at --indirect-scale 1) rather than let the index wrap. */
 #define RT_AOV_MAX_WORDS (UINT64_C(1) << 32)
-static inline int rt_aov_frame_retrace(const RtFrame *f)
-{
-    return f->upsample == RT_UPSAMPLE_RETRACE && f->scale > 1u;
-}
 static inline uint64_t rt_aov_frame_words(const RtFrame *f)
 {
     const uint64_t full = (uint64_t)f->width * f->height;
     return 3u * (full + (uint64_t)f->lo_width * f->lo_height * f->bounces +
-                 (rt_aov_frame_retrace(f) ? full * f->bounces : 0u));
+                 (rt_frame_retraces(*f) ? full * f->bounces : 0u));
 }
 static inline rt_status rt_aov_frame_check(const char *who, const RtFrame *f)
 {

@@ -42,16 +42,17 @@ typedef struct consts {
 } consts;
 _Static_assert(sizeof(consts) == 176, "RtConstsBuf");
 
+/* the re-trace pass has no program of its own: indirect.comp runs it (rt_retrace = 1) */
 static const char *const g_pass_entry[RT_PASS_COUNT] = {
     "shaders/gbuffer.comp", "shaders/indirect.comp", "shaders/upsample_rows.comp",
-    "shaders/upsample_cols.comp", "shaders/compose.comp", "shaders/indirect.comp"};
+    "shaders/upsample_cols.comp", "shaders/compose.comp", NULL};
 static const char *const g_pass_name[RT_PASS_COUNT] = {"gbuffer", "indirect", "rows", "cols", "compose",
                                                        "retrace"};
 
 struct rt_gl_renderer {
     rt_gl *gl;
     uint32_t tile;
-    rt_gl_program *prog[RT_PASS_COUNT]; /* prog[RT_PASS_RETRACE] unused: indirect.comp runs it */
+    rt_gl_program *prog[RT_PASS_COUNT]; /* prog[RT_PASS_RETRACE] stays NULL (g_pass_entry) */
     rt_gl_buffer buf[BUF_COUNT];
     int layouts_checked;
     uint64_t scene_bytes;
@@ -119,7 +120,7 @@ rt_status rt_gl_renderer_create_variant(rt_gl *gl, uint32_t tile, const char *de
     r->tile = tile ? tile : RT_GL_RENDER_DEFAULT_TILE;
     rt_status st = RT_OK;
     for (int p = 0; p < RT_PASS_COUNT && st == RT_OK; ++p) {
-        if (p == RT_PASS_RETRACE) /* the indirect program's second mode (rt_retrace) */
+        if (!g_pass_entry[p])
             continue;
         st = make_program(r, g_pass_entry[p], p == RT_PASS_INDIRECT ? "#define RT_INDIRECT_NEE 0\n" : NULL,
                           &r->prog[p]);
@@ -438,7 +439,7 @@ static rt_status run_frame(rt_gl_renderer *r, const RtFrame *f, int *cut)
         st = run_pass(r, RT_PASS_ROWS, f->width, f->lo_height);
     if (st == RT_OK && f->scale > 1u)
         st = run_pass(r, RT_PASS_COLS, f->width, f->height);
-    if (st == RT_OK && f->scale > 1u && f->upsample == RT_UPSAMPLE_RETRACE)
+    if (st == RT_OK && rt_frame_retraces(*f))
         st = run_path_pass(r, RT_PASS_RETRACE, f);
     if (st == RT_OK)
         st = run_pass(r, RT_PASS_COMPOSE, f->width, f->height);
@@ -624,7 +625,7 @@ rt_status rt_gl_renderer_render_stats(rt_gl_renderer *r, const RtFrame *frame, r
     }
     out->aov = aov;
     out->aov_bounces = frame->bounces;
-    out->aov_retrace = (uint32_t)rt_aov_frame_retrace(frame);
+    out->aov_retrace = rt_frame_retraces(*frame);
     return RT_OK;
 }
 
@@ -721,8 +722,9 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                             "compose %.3f (sum %.3f, frame %.3f); primary %.1f Mrays/s, bounce <= %.1f Mrays/s; "
                             "%u path%s per indirect dispatch\n",
                     timer, out->pass_ms[RT_PASS_GBUFFER], out->pass_ms[RT_PASS_INDIRECT], out->pass_ms[RT_PASS_ROWS],
-                    out->pass_ms[RT_PASS_COLS], out->pass_ms[RT_PASS_RETRACE], out->pass_ms[RT_PASS_COMPOSE], total, wall, g > 0.0 ? primary / (g * 1e3) : 0.0, ind > 0.0 ? bounce / (ind * 1e3) : 0.0,
-                    chunk, chunk == 1u ? "" : "s");
+                    out->pass_ms[RT_PASS_COLS], rt_ms, out->pass_ms[RT_PASS_COMPOSE], total, wall,
+                    g > 0.0 ? primary / (g * 1e3) : 0.0, ind > 0.0 ? bounce / (ind * 1e3) : 0.0, chunk,
+                    chunk == 1u ? "" : "s");
             fprintf(report, "gl-bench: frames %u gbuffer_ms %.4f indirect_ms %.4f rows_ms %.4f cols_ms %.4f "
                             "compose_ms %.4f retrace_ms %.4f primary_rays %.0f bounce_rays_max %.0f scene_bytes %llu "
                             "frame_ms %.4f timer %s spp_per_dispatch %u",

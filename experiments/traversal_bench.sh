@@ -4,8 +4,9 @@
 # rays, per scene, for the whole batch, its primary part and its random part, on one thread and
 # on all threads. Each (scene, set, threads) cell runs cpu, embree, cpu, embree, ... RT_REPS
 # times (alternating, because the machine is shared) and reports medians of Mrays/s, the ratio
-# cpu/embree (and the min..max of the pairs' own ratios) and the cpu's nodes/ray. The rays: experiments/traversal_rays.py (a 1024x576
-# pinhole view + 1,000,000 random rays inside the bounds = 1,589,824 rays, issue 10's batch).
+# cpu/embree (and the min..max of the pairs' own ratios) and the cpu's nodes/ray. The rays:
+# experiments/traversal_rays.py (a 1024x576 pinhole view + 1,000,000 random rays inside the
+# bounds = 1,589,824 rays, issue 10's batch).
 #
 # Environment (all optional):
 #   RT_BIN        ropetrace binary (default build/release/ropetrace of this checkout)

@@ -80,7 +80,7 @@ static void check_case(const char *arg, uint32_t w, uint32_t h, uint32_t spp, ui
     const size_t full = (size_t)w * h, lo = (size_t)frame.lo_width * frame.lo_height;
     CHECK(!memcmp(cpu.color, gl.color, full * sizeof *cpu.color), "%s: GL colour differs from the CPU's", tag);
 
-    const int retrace = frame.upsample == RT_UPSAMPLE_RETRACE && scale > 1u;
+    const int retrace = rt_frame_retraces(frame);
     CHECK(cpus.aov_retrace == (uint32_t)retrace && gls.aov_retrace == (uint32_t)retrace, "%s: retrace records %u/%u",
           tag, cpus.aov_retrace, gls.aov_retrace);
     const size_t ind_end = full + lo * frame.bounces;

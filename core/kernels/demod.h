@@ -73,4 +73,11 @@ RT_FN uint rt_retrace_class(RtGBufferTexel g)
     return c;
 }
 
+/* retrace: whether the indirect pass leaves g's sample to the re-trace pass (a glossy sample
+ * stands for no pixel but its own, and the re-trace pass traces every glossy pixel) */
+RT_FN bool rt_retrace_skips_sample(RtFrame f, RtGBufferTexel g)
+{
+    return rt_frame_retraces(f) && (rt_retrace_class(g) & RT_RETRACE_GLOSSY) != 0u;
+}
+
 #endif

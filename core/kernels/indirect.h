@@ -81,7 +81,7 @@ RT_FN vec4 rt_indirect_chunk(RT_KG kg, RtFrame f, uint lx, uint ly, uint s_begin
         return make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
     /* --upsample retrace gives a glossy sample weight only for glossy pixels, and re-traces every
      * glossy pixel: its paths would reach no pixel. The re-trace pass traces this pixel too. */
-    if (f.upsample == RT_UPSAMPLE_RETRACE && f.scale > 1u && (rt_retrace_class(g) & RT_RETRACE_GLOSSY) != 0u)
+    if (rt_retrace_skips_sample(f, g))
         return make_vec4(0.0f, 0.0f, 0.0f, 0.0f);
     if (f.bounces == 0u)
         return make_vec4(0.0f, 0.0f, 0.0f, 1.0f);

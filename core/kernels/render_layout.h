@@ -113,6 +113,9 @@ RT_STRUCT_END(RtFrame)
 #define RT_UPSAMPLE_BILINEAR 1u
 #define RT_UPSAMPLE_JOINT_BILATERAL 2u
 #define RT_UPSAMPLE_RETRACE 3u /* joint-bilateral + the re-trace pass (upsample.h) */
+/* whether frame f runs the re-trace pass (retrace.h): retrace upsampling at scale 2 or 4. False
+ * for the frame the re-traced paths see (rt_retrace_frame: scale 1). */
+RT_FN bool rt_frame_retraces(RtFrame f) { return f.upsample == RT_UPSAMPLE_RETRACE && f.scale > 1u; }
 
 /* One full-resolution G-buffer sample. A miss has inst = prim = RT_INVALID_ID, depth = +inf,
  * emission = the environment, every other field 0. depth is the camera ray's t (view-space

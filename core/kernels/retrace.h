@@ -38,7 +38,7 @@ RT_FN RtFrame rt_retrace_frame(RtFrame f)
 RT_FN bool rt_retrace_needed(RT_KG kg, RtFrame f, uint x, uint y)
 {
     RtGBufferTexel p = RT_GBUF(kg, y * f.width + x);
-    if (f.upsample != RT_UPSAMPLE_RETRACE || f.scale < 2u || !rt_gbuf_is_hit(p))
+    if (!rt_frame_retraces(f) || !rt_gbuf_is_hit(p))
         return false;
     uint lx0 = x / f.scale;
     uint ly0 = y / f.scale;

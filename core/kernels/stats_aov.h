@@ -17,9 +17,10 @@
  *   retrace:  with --upsample retrace at scale > 1, the re-trace pass's paths the same way, by
  *             full-res pixel p = y * width + x, after the indirect pass's records
  *             (rt_retrace_frame's aov_vertex_base); zero for the pixels it does not re-trace.
- * Integer sums, so any split of the paths over dispatches gives the same counts. Storage: RT_AOV_STAT (render_layout.h): on GL the array after
- * loop_guard.h's two words at binding 15 (a 17th storage block would exceed llvmpipe's 16 in the
- * next-event indirect pass), in C RtRenderData.aov. */
+ * Integer sums, so any split of the paths over dispatches gives the same counts. Storage:
+ * RT_AOV_STAT (render_layout.h): on GL the array after loop_guard.h's two words at binding 15
+ * (a 17th storage block would exceed llvmpipe's 16 in the next-event indirect pass), in C
+ * RtRenderData.aov. */
 #ifndef RT_KERNELS_STATS_AOV_H
 #define RT_KERNELS_STATS_AOV_H
 #include "loop_guard.h"
@@ -49,7 +50,7 @@ RT_FN RtTraceStats rt_aov_zero(void)
 RT_FN uint rt_aov_records(RtFrame f)
 {
     uint n = f.width * f.height + f.lo_width * f.lo_height * f.bounces;
-    if (f.upsample == RT_UPSAMPLE_RETRACE && f.scale > 1u)
+    if (rt_frame_retraces(f))
         n = n + f.width * f.height * f.bounces;
     return n;
 }
