@@ -1,7 +1,8 @@
 #!/bin/sh
-# gpu_seq.sh - issue 12's sequences on the GPU machine through EGL: the animated shared scenes at
-# 1920x1080, 1 spp, 2 bounces, 30 frames at 30 fps; per frame the scene update (CPU: pose, mesh
-# and scene tree refit or rebuild), the bytes uploaded and the GL pass times, as medians over frames 1..29 (frame 0
+# gpu_seq.sh - issue 12's sequences on the GPU machine through EGL: the animated shared scenes and
+# the generated town (builtin:town:N) at 10^4 and 10^5 moving instances, 1920x1080, 1 spp,
+# 2 bounces, 30 frames at 30 fps; per frame the scene update (CPU: pose, mesh and scene tree refit
+# or rebuild), the bytes uploaded and the GL pass times, as medians over frames 1..29 (frame 0
 # uploads the whole scene). Uses the binary `experiments/gpu_bench.sh prepare` collected.
 #   for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig; sh experiments/gpu_seq.sh
 set -u
@@ -19,9 +20,8 @@ echo
 echo "| scene | update ms (pose + tree) | method | upload bytes | render ms (GL passes) | frame 0 upload bytes |"
 echo "|---|---|---|---|---|---|"
 for s in box_animated/BoxAnimated.glb cesium_man/CesiumMan.glb fox/Fox.glb cesium_milk_truck/CesiumMilkTruck.glb \
-    recursive_skeletons/RecursiveSkeletons.glb; do
-    f="$dist/scenes/$s"
-    [ -f "$f" ] || continue
+    recursive_skeletons/RecursiveSkeletons.glb builtin:town:10000 builtin:town:100000; do
+    case "$s" in builtin:*) f=$s ;; *) f="$dist/scenes/$s"; [ -f "$f" ] || continue ;; esac
     if ! "$dist/bin/ropetrace" render "$f" --backend gl --gl-platform egl --size "$size" --spp 1 --bounces 2 \
         --frames "$n" --fps 30 -o "$tmp/f_%03d.exr" --stats "$tmp/s.json" --quiet >"$tmp/log" 2>&1; then
         echo "| $s | failed: $(tail -n 1 "$tmp/log") |"

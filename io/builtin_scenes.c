@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *const rt_builtin_names[] = {"cornell", NULL};
+const char *const rt_builtin_names[] = {"cornell", "town[:N]", NULL};
 
 enum { MAT_WHITE, MAT_RED, MAT_GREEN, MAT_LIGHT, MAT_MIRROR, MAT_BLUE, MAT_GOLD, MAT_COUNT };
 
@@ -235,15 +235,215 @@ static int build_cornell(rt_scene *s)
     return 1;
 }
 
+/* builtin:town:N - a benchmark for moving instances (issue 12): N vehicles of three meshes
+ * (a car of two boxes with two materials, a van box and an icosphere "pod") driving straight down
+ * the streets of a G x G grid of blocks, G = ceil(sqrt(N / 4)), 12 units a block; one box
+ * building per block (height 3-12) and one ground quad, under a sky (env 0.75, 0.8, 0.9). Each
+ * vehicle is a node with a translation channel of two keys (linear, t = 0 and t = 20 s, 4-12
+ * units/s along its lane), so `--frames`, `--time` and the GL upload path treat it as any glTF
+ * node animation; buildings and ground are static instances without a node. Everything is a
+ * hash of the index, so a given N is the same scene on every machine. */
+enum { TOWN_ASPHALT, TOWN_CONCRETE, TOWN_GLASS, TOWN_PAINT0, TOWN_PAINTS = 4, TOWN_MATS = TOWN_PAINT0 + TOWN_PAINTS };
+#define TOWN_MAX 1000000u
+#define TOWN_BLOCK 12.0
+#define TOWN_CLIP 20.0f
+
+static double town_hash(uint32_t i, uint32_t salt)
+{
+    uint64_t z = ((uint64_t)i << 8 | salt) * 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return (double)((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* Two boxes, body and cabin, as one mesh of two submeshes (paint, glass); 4 long along +z. */
+static int build_car(rt_mesh *m)
+{
+    static const float lo[2][3] = {{-0.9f, 0.2f, -2.0f}, {-0.75f, 0.9f, -1.0f}};
+    static const float hi[2][3] = {{0.9f, 0.9f, 2.0f}, {0.75f, 1.5f, 0.9f}};
+    static const uint32_t quads[6][4] = {{0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1},
+                                         {4, 5, 7, 6}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    float pos[16 * 3];
+    uint32_t idx[24 * 3], sub[24];
+    for (int b = 0; b < 2; ++b) {
+        for (int i = 0; i < 8; ++i)
+            for (int k = 0; k < 3; ++k)
+                pos[3 * (8 * b + i) + k] = (i >> k & 1) ? hi[b][k] : lo[b][k];
+        for (int q = 0; q < 6; ++q) {
+            const uint32_t *v = quads[q], o = 8u * (uint32_t)b;
+            uint32_t t[6] = {o + v[0], o + v[1], o + v[2], o + v[0], o + v[2], o + v[3]};
+            memcpy(&idx[36 * b + 6 * q], t, sizeof t);
+            sub[12 * b + 2 * q] = sub[12 * b + 2 * q + 1] = (uint32_t)b;
+        }
+    }
+    return set_mesh(m, "car", pos, 16, NULL, idx, sub, 24, 2);
+}
+
+static int build_ground(rt_mesh *m, float lo, float hi)
+{
+    const float pos[12] = {lo, 0, lo, hi, 0, lo, hi, 0, hi, lo, 0, hi};
+    static const uint32_t idx[6] = {0, 2, 1, 0, 3, 2}, sub[2] = {0, 0};
+    return set_mesh(m, "ground", pos, 4, NULL, idx, sub, 2, 1);
+}
+
+static int town_instance(rt_scene *s, uint32_t mesh, int32_t node, const double m[12], uint32_t mat_offset)
+{
+    rt_instance *in = rt_scene_add_instance(s);
+    if (!in || !rt_instance_set_transform(in, m))
+        return 0;
+    in->mesh = mesh;
+    in->node = node;
+    in->material_offset = mat_offset;
+    const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    memcpy(in->local, id, sizeof id);
+    return 1;
+}
+
+static int build_town(rt_scene *s, uint32_t n)
+{
+    static const float paints[TOWN_PAINTS][3] = {{0.7f, 0.08f, 0.06f}, {0.1f, 0.2f, 0.6f}, {0.85f, 0.7f, 0.1f},
+                                                 {0.9f, 0.9f, 0.9f}};
+    int ok = add_material(s, "asphalt", 0.25f, 0.25f, 0.27f, 0.0f, 1.0f, 0.0f) &&
+             add_material(s, "concrete", 0.7f, 0.66f, 0.6f, 0.0f, 0.9f, 0.0f) &&
+             add_material(s, "glass", 0.05f, 0.06f, 0.08f, 1.0f, 0.1f, 0.0f);
+    for (int p = 0; ok && p < TOWN_PAINTS; ++p)
+        ok = add_material(s, "paint", paints[p][0], paints[p][1], paints[p][2], 0.3f, 0.4f, 0.0f);
+    rt_material *def = ok ? rt_scene_add_material(s) : NULL;
+    if (!def)
+        return 0;
+    rt_material_default(def);
+    if (!(def->name = malloc(8)))
+        return 0;
+    strcpy(def->name, "default");
+    const uint32_t g = (uint32_t)ceil(sqrt(n / 4.0));
+    const double side = g * TOWN_BLOCK;
+    rt_mesh *ground = rt_scene_add_mesh(s), *box = ground && build_ground(ground, (float)(-0.5 * TOWN_BLOCK),
+                                                                          (float)(side + 0.5 * TOWN_BLOCK))
+                                                        ? rt_scene_add_mesh(s) : NULL;
+    rt_mesh *car = box && build_box(box) ? rt_scene_add_mesh(s) : NULL, *pod = car && build_car(car)
+                                                                                    ? rt_scene_add_mesh(s) : NULL;
+    if (!pod || !build_icosphere(pod))
+        return 0;
+    /* instance materials: one slot per (static kind) and per (vehicle kind, paint) */
+    enum { SLOT_GROUND, SLOT_BUILDING, SLOT_VAN = 2, SLOT_POD = SLOT_VAN + TOWN_PAINTS,
+           SLOT_CAR = SLOT_POD + TOWN_PAINTS, SLOTS = SLOT_CAR + 2 * TOWN_PAINTS };
+    if (!(s->instance_materials = malloc(SLOTS * sizeof(uint32_t))))
+        return 0;
+    s->num_instance_materials = SLOTS;
+    uint32_t *im = s->instance_materials;
+    im[SLOT_GROUND] = TOWN_ASPHALT;
+    im[SLOT_BUILDING] = TOWN_CONCRETE;
+    for (uint32_t p = 0; p < TOWN_PAINTS; ++p) {
+        im[SLOT_VAN + p] = im[SLOT_POD + p] = im[SLOT_CAR + 2 * p] = TOWN_PAINT0 + p;
+        im[SLOT_CAR + 2 * p + 1] = TOWN_GLASS;
+    }
+    const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    if (!town_instance(s, 0, -1, id, SLOT_GROUND))
+        return 0;
+    for (uint32_t b = 0; b < g * g; ++b) {
+        double h = 3.0 + 9.0 * town_hash(b, 0), cx = (b % g + 0.5) * TOWN_BLOCK, cz = (b / g + 0.5) * TOWN_BLOCK;
+        const double m[12] = {8, 0, 0, cx, 0, h, 0, 0.5 * h, 0, 0, 8, cz};
+        if (!town_instance(s, 1, -1, m, SLOT_BUILDING))
+            return 0;
+    }
+    if (!(s->nodes = calloc(n, sizeof *s->nodes)) || !(s->animations = calloc(1, sizeof *s->animations)))
+        return 0;
+    s->num_nodes = n;
+    s->num_animations = 1;
+    rt_animation *an = s->animations;
+    if (!(an->name = malloc(6)) || !(an->channels = calloc(n, sizeof *an->channels)))
+        return 0;
+    strcpy(an->name, "drive");
+    for (uint32_t i = 0; i < n; ++i) {
+        /* a street (x- or z-aligned, one of g + 1), a lane (right-hand traffic), a start, a speed */
+        int along_x = town_hash(i, 1) < 0.5;
+        int dir = town_hash(i, 2) < 0.5 ? 1 : -1;
+        double street = floor(town_hash(i, 3) * (g + 1)) * TOWN_BLOCK, lane = street - 1.2 * dir;
+        double start = town_hash(i, 4) * side, speed = 4.0 + 8.0 * town_hash(i, 5), k = town_hash(i, 6);
+        uint32_t kind = k < 0.6 ? 2u : k < 0.85 ? 1u : 3u, paint = (uint32_t)(town_hash(i, 7) * TOWN_PAINTS);
+        /* the mesh's +z turned to the direction of travel: a rotation about y */
+        double yaw = along_x ? (dir > 0 ? 0.5 : -0.5) * 3.14159265358979323846 : (dir > 0 ? 0.0 : 3.14159265358979323846);
+        float p0[3] = {(float)(along_x ? start : lane), kind == 1 ? 1.0f : kind == 3 ? 0.6f : 0.0f,
+                       (float)(along_x ? lane : start)};
+        float p1[3] = {p0[0], p0[1], p0[2]};
+        p1[along_x ? 0 : 2] += (float)(dir * speed * TOWN_CLIP);
+        rt_node *nd = &s->nodes[i];
+        nd->parent = -1;
+        nd->mesh = (int32_t)kind;
+        nd->skin = nd->camera = -1;
+        for (int c = 0; c < 3; ++c) {
+            nd->translation[c] = p0[c];
+            nd->scale[c] = kind == 1 ? (c == 0 ? 2.0 : c == 1 ? 2.0 : 5.0) : kind == 3 ? 0.6 : 1.0;
+        }
+        nd->rotation[1] = sin(0.5 * yaw);
+        nd->rotation[3] = cos(0.5 * yaw);
+        rt_anim_channel *ch = &an->channels[i];
+        ch->node = (int32_t)i;
+        ch->path = 0;
+        ch->interpolation = 0;
+        ch->value_width = ch->components = 3;
+        ch->num_keys = 2;
+        if (!(ch->times = malloc(2 * sizeof(float))) || !(ch->values = malloc(6 * sizeof(float))))
+            return 0;
+        an->num_channels = i + 1;
+        ch->times[0] = 0.0f;
+        ch->times[1] = TOWN_CLIP;
+        memcpy(ch->values, p0, sizeof p0);
+        memcpy(ch->values + 3, p1, sizeof p1);
+        /* the instance at the stored pose, composed as rt_anim_pose composes it */
+        double w[16];
+        rt_mat4_trs(nd->translation, nd->rotation, nd->scale, w);
+        const double m[12] = {w[0], w[4], w[8], w[12], w[1], w[5], w[9], w[13], w[2], w[6], w[10], w[14]};
+        uint32_t slot = kind == 2 ? SLOT_CAR + 2 * paint : kind == 1 ? SLOT_VAN + paint : SLOT_POD + paint;
+        if (!town_instance(s, kind, (int32_t)i, m, slot))
+            return 0;
+    }
+    s->env[0] = 0.75f;
+    s->env[1] = 0.8f;
+    s->env[2] = 0.9f;
+    rt_camera *cam = &s->camera;
+    /* from above one corner, looking at the town's centre */
+    const double eye[3] = {-0.15 * side, 0.3 * side + 10.0, -0.15 * side}, at[3] = {0.5 * side, 0.0, 0.5 * side};
+    double f[3] = {at[0] - eye[0], at[1] - eye[1], at[2] - eye[2]};
+    double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    for (int k = 0; k < 3; ++k)
+        f[k] /= fl;
+    /* up = normalise(y - (y.f) f) */
+    double u[3] = {-f[1] * f[0], 1.0 - f[1] * f[1], -f[1] * f[2]};
+    double ul = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (int k = 0; k < 3; ++k) {
+        cam->position[k] = eye[k];
+        cam->forward[k] = f[k];
+        cam->up[k] = u[k] / ul;
+    }
+    cam->yfov = 50.0 * 3.14159265358979323846 / 180.0;
+    cam->aspect = 0.0;
+    cam->znear = 0.05;
+    cam->from_file = 0;
+    return 1;
+}
+
 rt_status rt_builtin_load(const char *name, rt_scene **out)
 {
     *out = NULL;
-    if (strcmp(name, "cornell") != 0)
-        return rt_fail(RT_ERR_INPUT, "builtin:%s: unknown builtin scene (known: builtin:cornell)", name);
+    uint32_t town = 0;
+    if (strncmp(name, "town", 4) == 0 && (name[4] == '\0' || name[4] == ':')) {
+        town = 1000;
+        if (name[4] == ':') {
+            char *end = NULL;
+            unsigned long v = name[5] >= '0' && name[5] <= '9' ? strtoul(name + 5, &end, 10) : 0;
+            if (!end || *end || v < 1 || v > TOWN_MAX)
+                return rt_fail(RT_ERR_INPUT, "builtin:%s: N must be an integer in [1, %u]", name, TOWN_MAX);
+            town = (uint32_t)v;
+        }
+    } else if (strcmp(name, "cornell") != 0) {
+        return rt_fail(RT_ERR_INPUT, "builtin:%s: unknown builtin scene (known: builtin:cornell, builtin:town[:N])",
+                       name);
+    }
     char source[64] = "builtin:";
     strncat(source, name, sizeof source - 9);
     rt_scene *s = rt_scene_new(source);
-    if (!s || !build_cornell(s)) {
+    if (!s || !(town ? build_town(s, town) : build_cornell(s))) {
         rt_scene_release(s);
         return rt_fail(RT_ERR_RUNTIME, "builtin:%s: out of memory", name);
     }

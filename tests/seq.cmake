@@ -17,6 +17,9 @@ if(TARGET ropetrace)
       add_test(NAME seq_alone_cesiumman COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_cman
                ${RT_SHARED_DIR}/scenes/cesium_man/CesiumMan.glb cpu gl)
       set_tests_properties(seq_alone_cesiumman PROPERTIES TIMEOUT 300)
+      # the generated town: node channels built in code, posed and uploaded as a file's are
+      add_test(NAME seq_alone_town COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_town builtin:town:64 cpu gl)
+      set_tests_properties(seq_alone_town PROPERTIES TIMEOUT 300)
       add_test(NAME seq_gl_upload COMMAND ${RT_SEQ_CHECK} upload ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_upload
                ${RT_SHARED_DIR}/scenes/simple_instancing/SimpleInstancing.glb ${RT_TRUCK})
       set_tests_properties(seq_gl_upload PROPERTIES TIMEOUT 120)
@@ -39,6 +42,10 @@ if(TARGET ropetrace)
   add_test(NAME seq_pattern_flags
            COMMAND sh -c "rm -f '${CMAKE_BINARY_DIR}/seq_flags_%_1  .exr' && $<TARGET_FILE:ropetrace> render ${RT_BOX} --quiet --frames 2 --size 8x8 --spp 1 -o '${CMAKE_BINARY_DIR}/seq_flags_%%_%-3d.exr' && test -f '${CMAKE_BINARY_DIR}/seq_flags_%_1  .exr'")
   # usage errors
+  foreach(bad "town:0" "town:1000001" "town:" "town:x" "town:12x" "townx")
+    string(MAKE_C_IDENTIFIER "${bad}" id)
+    add_test(NAME seq_builtin_bad_${id} COMMAND ${RT_EXPECT} 2 ${RT_EXE} render builtin:${bad} --frames 2 -o ${RT_SEQ_OUT})
+  endforeach()
   add_test(NAME seq_time_with_frames COMMAND ${RT_EXPECT} 2 ${RT_EXE} render ${RT_BOX} --frames 2 --time 1 -o ${RT_SEQ_OUT})
   add_test(NAME seq_frame_with_frames COMMAND ${RT_EXPECT} 2 ${RT_EXE} render ${RT_BOX} --frames 2 --frame 1 -o ${RT_SEQ_OUT})
   add_test(NAME seq_fps_zero COMMAND ${RT_EXPECT} 2 ${RT_EXE} render ${RT_BOX} --frames 2 --fps 0 -o ${RT_SEQ_OUT})
