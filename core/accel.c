@@ -211,9 +211,11 @@ static int rt_instance_box(const rt_accel *a, const rt_scene *scene, uint32_t i,
         double q[3] = {(c & 1) ? root->bmax[0] : root->bmin[0], (c & 2) ? root->bmax[1] : root->bmin[1],
                        (c & 4) ? root->bmax[2] : root->bmin[2]}, w[3];
         rt_xform(inst->object_to_world, q, w);
+        /* comparisons, not fmin / fmax: those are libm calls here (12 % of a refit), and the
+         * transform is finite (rt_accel_check_scene) */
         for (int k = 0; k < 3; ++k) {
-            lo[k] = fmin(lo[k], w[k]);
-            hi[k] = fmax(hi[k], w[k]);
+            lo[k] = w[k] < lo[k] ? w[k] : lo[k];
+            hi[k] = w[k] > hi[k] ? w[k] : hi[k];
         }
     }
     /* The kernels test the mesh tree with L^-1 ((o - T_hi) - T_lo), which is the world ray
@@ -633,22 +635,43 @@ rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_ac
 
 /* Refit in place: in the roped array a node's children follow it (left at i + 1, right at the
  * left child's skip), so one pass from the last node to the first sees every child before its
- * parent. Leaves get their instance's box as the build computes it. */
+ * parent. Leaves get their instance's box as the build computes it. The boxes are computed first
+ * in instance order: the leaves name instances in tree order, and reading the instances (~300
+ * bytes each) in that order was a cache miss per leaf, 40 % of a 10^5-instance refit. */
 static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
 {
     RtNode *nodes = a->nodes + a->header.scene_node_offset;
-    const uint32_t n = a->header.scene_node_count;
+    const uint32_t n = a->header.scene_node_count, ni = scene->num_instances;
+    float *box = malloc(6 * (size_t)(ni ? ni : 1) * sizeof *box);
+    if (!box)
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory refitting %u instances", rt_src(scene), ni);
+    unsigned char *no_tree = calloc(ni ? ni : 1, 1);
+    if (!no_tree) {
+        free(box);
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory refitting %u instances", rt_src(scene), ni);
+    }
+    for (uint32_t i = 0; i < ni; ++i) {
+        float c[3];
+        int r = rt_instance_box(a, scene, i, box + 6 * (size_t)i, box + 6 * (size_t)i + 3, c);
+        if (r < 0) {
+            free(box);
+            free(no_tree);
+            return RT_ERR_INPUT;
+        }
+        no_tree[i] = r > 0;
+    }
     for (uint32_t i = n; i-- > 0;) {
         RtNode *nd = &nodes[i];
         if (nd->leaf) {
-            float c[3];
             uint32_t inst = nd->leaf >> RT_LEAF_COUNT_BITS;
-            int r = inst < scene->num_instances ? rt_instance_box(a, scene, inst, nd->bmin, nd->bmax, c) : 1;
-            if (r > 0)
+            if (inst >= ni || no_tree[inst]) {
+                free(box);
+                free(no_tree);
                 return rt_fail(RT_ERR_INPUT, "%s: scene tree leaf %u names instance %u, which has no tree",
                                rt_src(scene), i, inst);
-            if (r < 0)
-                return RT_ERR_INPUT;
+            }
+            memcpy(nd->bmin, box + 6 * (size_t)inst, 3 * sizeof *box);
+            memcpy(nd->bmax, box + 6 * (size_t)inst + 3, 3 * sizeof *box);
             continue;
         }
         const RtNode *l = &nodes[i + 1], *r = &nodes[l->skip];
@@ -657,6 +680,8 @@ static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
             nd->bmax[k] = fmaxf(l->bmax[k], r->bmax[k]);
         }
     }
+    free(box);
+    free(no_tree);
     rt_bvh_eval(nodes, n, &a->scene_stats);
     return rt_rope_order_tree(a, a->header.scene_node_offset, n);
 }
