@@ -633,43 +633,19 @@ rt_status rt_accel_rebuild_scene(rt_accel *a, const rt_scene *scene, const rt_ac
     return st == RT_OK ? rt_accel_new_scene_tree(a, scene, &desc.build) : st;
 }
 
-/* Refit in place: in the roped array a node's children follow it (left at i + 1, right at the
- * left child's skip), so one pass from the last node to the first sees every child before its
- * parent. Leaves get their instance's box as the build computes it. The boxes are computed first
- * in instance order: the leaves name instances in tree order, and reading the instances (~300
- * bytes each) in that order was a cache miss per leaf, 40 % of a 10^5-instance refit. */
-static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
+/* One roped tree refit in place: a node's children follow it (left at i + 1, right at the left
+ * child's skip), so one pass from the last node to the first sees every child before its parent.
+ * Leaves take their instance's box from box (6 floats an instance). Returns the index of a leaf
+ * naming an instance without a tree, or UINT32_MAX. */
+static uint32_t rt_refit_roped(RtNode *nodes, uint32_t n, const float *box, const unsigned char *no_tree,
+                               uint32_t ni)
 {
-    RtNode *nodes = a->nodes + a->header.scene_node_offset;
-    const uint32_t n = a->header.scene_node_count, ni = scene->num_instances;
-    float *box = malloc(6 * (size_t)(ni ? ni : 1) * sizeof *box);
-    if (!box)
-        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory refitting %u instances", rt_src(scene), ni);
-    unsigned char *no_tree = calloc(ni ? ni : 1, 1);
-    if (!no_tree) {
-        free(box);
-        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory refitting %u instances", rt_src(scene), ni);
-    }
-    for (uint32_t i = 0; i < ni; ++i) {
-        float c[3];
-        int r = rt_instance_box(a, scene, i, box + 6 * (size_t)i, box + 6 * (size_t)i + 3, c);
-        if (r < 0) {
-            free(box);
-            free(no_tree);
-            return RT_ERR_INPUT;
-        }
-        no_tree[i] = r > 0;
-    }
     for (uint32_t i = n; i-- > 0;) {
         RtNode *nd = &nodes[i];
         if (nd->leaf) {
             uint32_t inst = nd->leaf >> RT_LEAF_COUNT_BITS;
-            if (inst >= ni || no_tree[inst]) {
-                free(box);
-                free(no_tree);
-                return rt_fail(RT_ERR_INPUT, "%s: scene tree leaf %u names instance %u, which has no tree",
-                               rt_src(scene), i, inst);
-            }
+            if (inst >= ni || no_tree[inst])
+                return i;
             memcpy(nd->bmin, box + 6 * (size_t)inst, 3 * sizeof *box);
             memcpy(nd->bmax, box + 6 * (size_t)inst + 3, 3 * sizeof *box);
             continue;
@@ -680,10 +656,47 @@ static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
             nd->bmax[k] = fmaxf(l->bmax[k], r->bmax[k]);
         }
     }
+    return UINT32_MAX;
+}
+
+/* The scene tree refit: leaves get their instance's box as the build computes it, computed
+ * first in instance order (the leaves name instances in tree order, and reading the ~300-byte
+ * instances in that order was a cache miss per leaf, 40 % of a 10^5-instance refit). Each rope
+ * order copy is refit the same way in its own layout, keeping the child order it was built with
+ * (re-deriving the copies from the refit tree was 30 % of a frame at 10^5 instances): a union of
+ * boxes does not depend on the order of its operands, so every copy's boxes equal the tree's,
+ * and the hits do not depend on the order (rope_order.c). */
+static rt_status rt_accel_refit_scene_tree(rt_accel *a, const rt_scene *scene)
+{
+    const uint32_t off = a->header.scene_node_offset, n = a->header.scene_node_count, ni = scene->num_instances;
+    float *box = malloc(6 * (size_t)(ni ? ni : 1) * sizeof *box);
+    unsigned char *no_tree = calloc(ni ? ni : 1, 1);
+    if (!box || !no_tree) {
+        free(box);
+        free(no_tree);
+        return rt_fail(RT_ERR_RUNTIME, "%s: out of memory refitting %u instances", rt_src(scene), ni);
+    }
+    rt_status st = RT_OK;
+    for (uint32_t i = 0; i < ni && st == RT_OK; ++i) {
+        float c[3];
+        int r = rt_instance_box(a, scene, i, box + 6 * (size_t)i, box + 6 * (size_t)i + 3, c);
+        if (r < 0)
+            st = RT_ERR_INPUT;
+        no_tree[i] = r > 0;
+    }
+    const uint32_t copies = a->kernel_nodes ? rt_rope_order_count(a->rope_order) : 0u;
+    for (uint32_t o = 0; o <= copies && st == RT_OK; ++o) {
+        RtNode *nodes = o == 0 ? a->nodes + off : a->kernel_nodes + (size_t)(o - 1) * a->num_nodes + off;
+        uint32_t bad = rt_refit_roped(nodes, n, box, no_tree, ni);
+        if (bad != UINT32_MAX)
+            st = rt_fail(RT_ERR_INPUT, "%s: scene tree leaf %u names instance %u, which has no tree", rt_src(scene),
+                         bad, nodes[bad].leaf >> RT_LEAF_COUNT_BITS);
+    }
     free(box);
     free(no_tree);
-    rt_bvh_eval(nodes, n, &a->scene_stats);
-    return rt_rope_order_tree(a, a->header.scene_node_offset, n);
+    if (st == RT_OK)
+        rt_bvh_eval(a->nodes + off, n, &a->scene_stats);
+    return st;
 }
 
 /* A deformed mesh's tree refit to its posed vertices: the RtTri of its leaves rewritten from the

@@ -2,7 +2,9 @@
  * instances (a generated "town": N instances of 4 small meshes on a 2D grid, each driving on a
  * circle of its own radius and speed, 30 frames per second).
  *
- * usage: scene_update_bench N FRAMES
+ * usage: scene_update_bench N FRAMES [fixed|direction]
+ * (the rope order: fixed, GL's default, one tree; direction, the CPU renderer's default, six
+ * more copies of the tree that a refit or rebuild updates too; default fixed)
  * For every frame both ways are timed on their own accel: rt_accel_rebuild_scene (always a new
  * tree) and rt_accel_update_scene (refit, rebuild when the rule says). One line per N:
  * median us of refit-only frames, of rebuilds, the SAH of the rule's tree and of the rebuilt tree
@@ -57,8 +59,8 @@ static void place(rt_instance *in, const car *c, double t)
 
 int main(int argc, char **argv)
 {
-    if (argc != 3) {
-        fprintf(stderr, "usage: scene_update_bench N FRAMES\n");
+    if (argc != 3 && !(argc == 4 && (!strcmp(argv[3], "fixed") || !strcmp(argv[3], "direction")))) {
+        fprintf(stderr, "usage: scene_update_bench N FRAMES [fixed|direction]\n");
         return 2;
     }
     uint32_t n = (uint32_t)strtoul(argv[1], NULL, 10), frames = (uint32_t)strtoul(argv[2], NULL, 10);
@@ -102,6 +104,8 @@ int main(int argc, char **argv)
     sc.num_instances = n;
     sc.animated = 1;
     rt_accel_desc d = {.build = {.builder = RT_BUILDER_PLOC}, .flatten = RT_FLATTEN_AUTO, .rope_order = RT_ROPE_FIXED};
+    if (argc == 4 && !strcmp(argv[3], "direction"))
+        d.rope_order = RT_ROPE_DIRECTION;
     rt_accel *rule = NULL, *fresh = NULL;
     if (rt_accel_build(&sc, &d, &rule) != RT_OK || rt_accel_build(&sc, &d, &fresh) != RT_OK) {
         fprintf(stderr, "scene_update_bench: %s\n", rt_last_error());
@@ -130,9 +134,9 @@ int main(int argc, char **argv)
             max_drift = drift;
     }
     size_t per_inst = sizeof(RtInstance) + (size_t)2 * sizeof(RtNode); /* record + ~2 scene nodes */
-    printf("N %u frames %u refit_us %.1f rebuild_us %.1f rule_rebuilds %d refit_frames %d sah_rule %.4f "
+    printf("N %u rope %s frames %u refit_us %.1f rebuild_us %.1f rule_rebuilds %d refit_frames %d sah_rule %.4f "
            "sah_rebuilt %.4f max_refit_over_rebuilt %.4f scene_nodes %u bytes_per_instance %zu\n",
-           n, frames, median(refit_us, nrefit), median(rebuild_us, (int)frames), nrule_rebuild, nrefit,
+           n, d.rope_order == RT_ROPE_FIXED ? "fixed" : "direction", frames, median(refit_us, nrefit), median(rebuild_us, (int)frames), nrule_rebuild, nrefit,
            rule->scene_stats.sah, fresh->scene_stats.sah, max_drift, rule->header.scene_node_count, per_inst);
     (void)rule_rebuild_us;
     return 0;
