@@ -42,3 +42,10 @@ rt_exp_reference() {
     fi
     echo "$file"
 }
+
+# rt_exp_json_num FILE KEY: the first number after "KEY": in FILE (empty if none, e.g. null).
+# The first: a greedy sed match took the last, and `diff --json` repeats "max" in its worst list.
+# sed and grep only, for the bare GPU machine.
+rt_exp_json_num() {
+    grep -o "\"$2\": *[-0-9.eE+]*" "$1" | head -n 1 | sed 's/^[^:]*: *//'
+}

@@ -69,9 +69,8 @@ prepare() {
     echo "gpu_bench: CPU references: $(ls "$dist/ref" | tr '\n' ' ')"
 }
 
-json_num() { # json_num FILE KEY: the first number after "KEY":
-    sed -n "s/.*\"$2\": *\([-0-9.eE+]*\).*/\1/p" "$1" | head -n 1
-}
+. "$root/experiments/common.sh"
+json_num() { rt_exp_json_num "$@"; }
 
 run() {
     cd "$root"

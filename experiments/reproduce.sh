@@ -6,7 +6,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 
 usage() {
     cat <<EOF
-usage: experiments/reproduce.sh [--quick] [--build DIR] [--cache DIR] [--out DIR]
+usage: experiments/reproduce.sh [--quick] [--gpu] [--build DIR] [--cache DIR] [--out DIR]
 
 Writes DIR (default experiments/results/<UTC date>/, which must not exist) with
   table1.md           Table 1, naive vs binned build (experiments/table1.sh)
@@ -23,7 +23,14 @@ Writes DIR (default experiments/results/<UTC date>/, which must not exist) with
   figure13/           nodes-visited heat maps (\`ropetrace depth --heatmap --colorbar\`) for the
                       naive, binned and ploc builders
   figure14/           reference, the accelerated default and their difference map
-GL times (Table 2's GPU column) come only from a GPU machine: experiments/gpu_bench.sh there.
+  table2_gpu.md       with --gpu: Table 2 on the GL backend through EGL (GPU timestamp queries),
+                      the paper's configuration: 1920x1080, 1 spp, 2 bounces, scale 1 vs scale 2
+                      with joint-bilateral; table2_gpu_retrace.md the same with the default retrace
+                      (experiments/scale_vs_error.sh, RT_BACKEND=gl; --quick: builtin:cornell, 160x90)
+GL times are GPU times only on a GPU machine: --gpu on llvmpipe measures the CPU (the tables name
+the GL renderer). On the GPU machine the steps run alone as
+  RT_BACKEND=gl RT_SIZE=1920x1080 RT_SPP=1 RT_RUNS=1 experiments/scale_vs_error.sh --build DIR
+(experiments/gpu_bench.sh's table has the same scale 1 / 2 per-pass times).
 The full run takes hours here (the references alone: 5-20 min; pareto.py about 2 hours);
 --quick runs every step at a small size on builtin:cornell (Table 1: every scene, as always).
 
@@ -38,6 +45,7 @@ build=$here/../build/release
 cache=$here/../out/references
 out=
 quick=0
+gpu=0
 while [ $# -gt 0 ]; do
     case "$1" in
     -h|--help) usage; exit 0 ;;
@@ -45,6 +53,7 @@ while [ $# -gt 0 ]; do
     --cache) [ $# -ge 2 ] || { usage >&2; exit 2; }; cache=$2; shift ;;
     --out) [ $# -ge 2 ] || { usage >&2; exit 2; }; out=$2; shift ;;
     --quick) quick=1 ;;
+    --gpu) gpu=1 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
     esac
     shift
@@ -66,6 +75,10 @@ if [ "$quick" = 1 ]; then
 else
     size=320x180 spp=64 ref_spp=1024 q=
 fi
+if [ "$gpu" = 1 ] && ! msg=$("$exe" kernel-check numeric --gl-platform egl --quiet 2>&1); then
+    echo "reproduce.sh: --gpu: no EGL context: $(echo "$msg" | tail -n 1)" >&2
+    exit 2
+fi
 khash=$("$exe" --version | sed -n 's/^kernel sources fnv64 //p')
 threads=$(nproc)
 
@@ -76,6 +89,16 @@ echo "reproduce: Tables 2 and 3 (same spp)" >&2
 echo "reproduce: Table 3 (converged reference)" >&2
 RT_ACCEL="--upsample joint-bilateral;--upsample retrace" \
     "$here/goal11.sh" $q --build "$build" --cache "$cache" --out "$out/table3_reference.md"
+if [ "$gpu" = 1 ]; then
+    echo "reproduce: Table 2 on the GL backend (EGL)" >&2
+    if [ "$quick" = 1 ]; then gs=160x90 gr=3; else gs=1920x1080 gr=21; fi
+    for m in joint-bilateral retrace; do
+        f=$out/table2_gpu.md
+        [ "$m" = joint-bilateral ] || f=$out/table2_gpu_$m.md
+        RT_BACKEND=gl RT_SIZE=$gs RT_SPP=1 RT_REPEAT=$gr RT_UPSAMPLE=$m \
+            "$here/scale_vs_error.sh" $q --build "$build" --out "$f"
+    done
+fi
 echo "reproduce: Figure 3" >&2
 /usr/bin/python3 "$here/pareto.py" $q --build "$build" --cache "$cache" --out "$out/figure3"
 
@@ -117,6 +140,9 @@ cp "$ref" "$out/figure14/reference.exr"
     echo "triangle a leaf (the paper's trees) and the default (ploc, leaves of up to 4), the CPU's default"
     echo "rope order; figure13/maxima.txt has each map's maximum."
     echo
+    for f in table2_gpu.md table2_gpu_retrace.md; do
+        [ -f "$out/$f" ] && printf '%s: %s\n\n' "$f" "$(sed -n 's/^# Indirect light.*(GL backend: \(.*\))$/GL \1/p' "$out/$f")"
+    done
     for f in figure11/nearest_diff.txt figure11/bilinear_diff.txt figure11/joint-bilateral_diff.txt \
         figure11/retrace_diff.txt figure14/diff.txt; do
         printf '%s: %s\n\n' "$f" "$(grep -E '^  (max|psnr)' "$out/$f" | tr -s ' ' | tr '\n' ';')"

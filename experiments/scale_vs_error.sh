@@ -1,7 +1,8 @@
 #!/bin/sh
-# scale_vs_error.sh - issue 3's done-when table: per scene, the CPU render time at
-# --indirect-scale 1 and 2 (median of RT_RUNS runs of the whole pipeline, load and BVH excluded)
-# and `ropetrace diff` between the two images.
+# scale_vs_error.sh - issue 3's done-when table, the paper's Tables 2 and 3: per scene, the render
+# time at --indirect-scale 1 and 2 (CPU: median of RT_RUNS runs of the whole pipeline; GL: the
+# per-pass GPU medians of `render --repeat`; load and BVH excluded) and `ropetrace diff` between
+# the two images. sed/awk only (no python), so RT_BACKEND=gl runs on the bare GPU machine too.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 
@@ -10,9 +11,10 @@ usage() {
 usage: experiments/scale_vs_error.sh [--quick] [--build DIR] [--out FILE.md [--overwrite]]
 
 Renders every scene (builtin:cornell and every .glb/.gltf under ../shared/scenes) on the CPU
-backend at indirect scale 1 and 2, RT_RUNS times each, and writes a markdown table: the median
-render time (the five passes; loading and BVH build excluded) and \`ropetrace diff\` of the
-scale 2 image against the scale 1 image.
+backend (or RT_BACKEND=gl) at indirect scale 1 and 2 and writes a markdown table: the median
+render time (every pass; loading and BVH build excluded) and \`ropetrace diff\` of the scale 2
+image against the scale 1 image. Scale 2 upsamples with RT_UPSAMPLE (default joint-bilateral,
+the paper's; retrace is ropetrace's default).
 Takes about 5-10 minutes on a 2-core machine with the defaults (17 scenes x 2 scales x 5 runs;
 the render passes alone took 71 s there); --quick: a few seconds.
 
@@ -25,7 +27,9 @@ the render passes alone took 71 s there); --quick: a few seconds.
                  that the script works
 environment: RT_SIZE (640x360) RT_SPP (16) RT_BOUNCES (2) RT_RUNS (5) RT_THREADS (all cores)
   RT_SCENES (space-separated scene paths) RT_ENV (R,G,B environment radiance; default
-  ropetrace's: black for scenes with emitters, white otherwise)
+  ropetrace's: black for scenes with emitters, white otherwise) RT_UPSAMPLE (joint-bilateral)
+  RT_BACKEND (cpu, or gl: --gl-platform RT_GL_PLATFORM (egl), each time the median of the
+  per-pass GPU times of --repeat RT_REPEAT (21) frames after a warm-up, one run)
 EOF
 }
 
@@ -49,7 +53,9 @@ exe=$(rt_exp_binary scale_vs_error.sh "$build")
 if [ "$quick" = 1 ]; then
     RT_SIZE=${RT_SIZE:-160x90} RT_SPP=${RT_SPP:-2} RT_RUNS=${RT_RUNS:-1} RT_SCENES=${RT_SCENES:-builtin:cornell}
 fi
-[ -n "$out" ] || out=$here/results/scale_vs_error_cpu-$(date -u +%Y%m%dT%H%M%SZ).md
+backend=${RT_BACKEND:-cpu}
+case "$backend" in cpu|gl) ;; *) echo "scale_vs_error.sh: RT_BACKEND=$backend: cpu or gl" >&2; exit 2 ;; esac
+[ -n "$out" ] || out=$here/results/scale_vs_error_$backend-$(date -u +%Y%m%dT%H%M%SZ).md
 rt_exp_output scale_vs_error.sh "$out" "$overwrite"
 size=${RT_SIZE:-640x360}
 spp=${RT_SPP:-16}
@@ -57,34 +63,52 @@ bounces=${RT_BOUNCES:-2}
 runs=${RT_RUNS:-5}
 threads=${RT_THREADS:-$(nproc)}
 env_opt=${RT_ENV:+--env $RT_ENV}
+upsample=${RT_UPSAMPLE:-joint-bilateral}
+backend_opt="--threads $threads" ext=png
+if [ "$backend" = gl ]; then
+    runs=1 ext=exr # the lean GPU-machine binary writes no PNG
+    backend_opt="--backend gl --gl-platform ${RT_GL_PLATFORM:-egl} --repeat ${RT_REPEAT:-21}"
+    gl=$("$exe" kernel-check numeric --gl-platform "${RT_GL_PLATFORM:-egl}" --quiet 2>&1) ||
+        { echo "scale_vs_error.sh: RT_BACKEND=gl: no GL context: $(echo "$gl" | tail -n 1)" >&2; exit 2; }
+    gl=$(echo "$gl" | sed -n 's/^kernel-check: GL //p' | head -n 1)
+fi
 shared=$(cd "$here/../.." && pwd)/shared/scenes
 scenes=${RT_SCENES:-"builtin:cornell $(find "$shared" -name '*.glb' -o -name '*.gltf' | sort | tr '\n' ' ')"}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 table=$tmp/table.md
 
-# median of the render_ms of RT_RUNS renders; the last image stays in $tmp/s$scale.png
+# median of the render_ms of RT_RUNS renders; the last image stays in $tmp/s$scale.$ext
 median_ms() {
-    scene=$1 scale=$2
+    scene=$1 scale=$2 up=
+    [ "$scale" = 1 ] || up="--upsample $upsample"
     for i in $(seq "$runs"); do
+        # shellcheck disable=SC2086
         "$exe" render "$scene" --size "$size" --spp "$spp" --bounces "$bounces" \
-            --indirect-scale "$scale" --threads "$threads" --quiet $env_opt \
-            --stats "$tmp/s.json" -o "$tmp/s$scale.png" >/dev/null
-        /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["timings"]["render_ms"])' "$tmp/s.json"
+            --indirect-scale "$scale" $up $backend_opt --quiet $env_opt \
+            --stats "$tmp/s.json" -o "$tmp/s$scale.$ext" >/dev/null || return 1
+        rt_exp_json_num "$tmp/s.json" render_ms
     done | sort -g | awk '{v[NR]=$1} END {print (NR%2) ? v[(NR+1)/2] : (v[NR/2]+v[NR/2+1])/2}'
 }
 
 {
-    echo "# Indirect light at full vs half resolution (CPU backend)"
-    echo
-    echo "$size, $spp spp, $bounces bounces, joint-bilateral upsampling, seed 0, $threads threads,"
+    if [ "$backend" = gl ]; then
+        echo "# Indirect light at full vs half resolution (GL backend: $gl)"
+        echo
+        echo "$size, $spp spp, $bounces bounces, \`--upsample $upsample\` at scale 2, seed 0, GL timestamp"
+        echo "queries: render time = the sum of the passes' GPU medians over ${RT_REPEAT:-21} frames after a warm-up;"
+    else
+        echo "# Indirect light at full vs half resolution (CPU backend)"
+        echo
+        echo "$size, $spp spp, $bounces bounces, \`--upsample $upsample\` at scale 2, seed 0, $threads threads,"
+    fi
     echo "environment ${RT_ENV:-ropetrace's default (black with emitters, else white)}; cameras: the"
     echo "file's first, else ropetrace's default framing;"
-    echo "render time = the five passes (median of $runs runs; scene loading and BVH build excluded);"
+    [ "$backend" = gl ] || echo "render time = every pass (median of $runs runs; scene loading and BVH build excluded);"
     echo "diff = \`ropetrace diff\` of the scale 2 image against the scale 1 image (8-bit sRGB,"
     echo "percent of 255; over N %: share of pixels with a channel off by more than N % of 255)."
     echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores;"
-    echo "ropetrace $("$exe" --version | cut -d' ' -f2-); $(date -u '+%Y-%m-%d %H:%M UTC')."
+    echo "ropetrace $("$exe" --version | cut -d' ' -f2- | tr '\n' ' ' | sed 's/ $//'); $(date -u '+%Y-%m-%d %H:%M UTC')."
     echo
     echo "| scene | scale 1 ms | scale 2 ms | speed-up | mean | std | mean+2std | max | RMSE | PSNR dB | over 1 % | over 5 % | over 20 % |"
     echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
@@ -95,15 +119,18 @@ for scene in $scenes; do
     echo "scale_vs_error: $name" >&2
     t1=$(median_ms "$scene" 1)
     t2=$(median_ms "$scene" 2)
-    "$exe" diff "$tmp/s1.png" "$tmp/s2.png" --json >"$tmp/d.json"
-    /usr/bin/python3 - "$name" "$t1" "$t2" "$tmp/d.json" >>"$table" <<'PY'
-import json, sys
-name, t1, t2, d = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), json.load(open(sys.argv[4]))
-psnr = "inf" if d["psnr"] is None else "%.2f" % d["psnr"]
-print("| %s | %.0f | %.0f | %.2f | %.3f | %.3f | %.3f | %.2f | %.3f | %s | %.2f | %.2f | %.3f |" % (
-    name, t1, t2, t1 / t2, d["mean"], d["std"], d["mean_plus_2std"], d["max"], d["rmse"], psnr,
-    d["over_1"], d["over_5"], d["over_20"]))
-PY
+    if [ -z "$t1" ] || [ -z "$t2" ]; then
+        echo "| $name | failed |" >>"$table"
+        continue
+    fi
+    "$exe" diff "$tmp/s1.$ext" "$tmp/s2.$ext" --json >"$tmp/d.json"
+    j() { rt_exp_json_num "$tmp/d.json" "$1"; }
+    awk -v n="$name" -v t1="$t1" -v t2="$t2" -v mean="$(j mean)" -v std="$(j std)" -v m2="$(j mean_plus_2std)" \
+        -v max="$(j max)" -v rmse="$(j rmse)" -v psnr="$(j psnr)" -v o1="$(j over_1)" -v o5="$(j over_5)" \
+        -v o20="$(j over_20)" 'BEGIN {
+        d = t1 < 100 ? 2 : 0 # GPU times are a few ms
+        printf "| %s | %.*f | %.*f | %.2f | %.3f | %.3f | %.3f | %.2f | %.3f | %s | %.2f | %.2f | %.3f |\n", n, d, t1, d,
+            t2, t1 / t2, mean, std, m2, max, rmse, psnr == "" ? "inf" : sprintf("%.2f", psnr), o1, o5, o20 }' >>"$table"
 done
 # only a finished table reaches $out
 cp "$table" "$out.tmp.$$" && mv "$out.tmp.$$" "$out"
