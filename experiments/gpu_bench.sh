@@ -82,7 +82,9 @@ run() {
     frames16=${RT_BENCH_FRAMES_HIGH_SPP:-11}
     cpu_size=${RT_BENCH_CPU_SIZE:-320x180}
     tmp=$(mktemp -d)
-    md="$tmp/gpu_bench.md"
+    # straight into $OUT when set: a run cut short by its time limit still brings back what it did
+    md=${OUT:+$OUT/gpu_bench.md}
+    md=${md:-$tmp/gpu_bench.md}
     if ! "$rt" kernel-check numeric --gl-platform egl --quiet >"$tmp/egl.log" 2>&1; then
         export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
         "$rt" kernel-check numeric --gl-platform egl --quiet >"$tmp/egl.log" 2>&1 ||
@@ -108,6 +110,7 @@ run() {
     for s in $ref_scenes; do ks="$ks --scene $(scene_path "$s")"; done
     # shellcheck disable=SC2086
     if "$rt" kernel-check --gl-platform egl --quiet $ks >"$tmp/kc.log" 2>&1; then kc=passed; else kc=FAILED; fi
+    [ -z "${OUT:-}" ] || cp "$tmp/kc.log" "$OUT/kernel_check.log"
     echo "- kernel-check ($ref_scenes): **$kc**; $(tail -n 1 "$tmp/kc.log" | sed 's/^kernel-check: //')" >>"$md"
     grep -v ' 0 differ$' "$tmp/kc.log" | grep -v '^kernel-check: \(GL\|passed\|FAILED\)' | sed 's/^/    /' >>"$md" || true
 
@@ -166,12 +169,12 @@ run() {
             grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc="$label" -v spp=$spp '{
                 for (i = 2; i < NF; i += 2) v[$i] = $(i + 1)
                 tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["retrace_ms"] + v["compose_ms"]
+                bt = v["indirect_ms"] + v["retrace_ms"] # mawk wants each ?: on one line
                 printf "| %s | %s | %d | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", s, t,
                     spp, sc, v["gbuffer_ms"], v["indirect_ms"], v["rows_ms"], v["cols_ms"], v["retrace_ms"], v["compose_ms"],
                     tot, v["frame_ms"],
                     (v["gbuffer_ms"] > 0 ? v["gbuffer_traced"] / (v["gbuffer_ms"] * 1e6) : 0),
-                    (v["indirect_ms"] + v["retrace_ms"] > 0 ?
-                        (v["indirect_traced"] + v["retrace_traced"]) / ((v["indirect_ms"] + v["retrace_ms"]) * 1e6) : 0),
+                    (bt > 0 ? (v["indirect_traced"] + v["retrace_traced"]) / (bt * 1e6) : 0),
                     (v["bounce_rays_max"] > 0 ? v["indirect_traced"] / v["bounce_rays_max"] : 0) }' >>"$md"
         done
     done
@@ -198,10 +201,6 @@ run() {
                 (i > 0 ? ti / (i * 1e3) : 0) }' >>"$md"
     done
     cat "$md"
-    if [ -n "${OUT:-}" ]; then
-        cp "$md" "$OUT/gpu_bench.md"
-        cp "$tmp/kc.log" "$OUT/kernel_check.log"
-    fi
     rm -rf "$tmp"
     [ "$kc" = passed ]
 }

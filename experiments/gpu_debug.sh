@@ -20,7 +20,9 @@ rt="$dist/bin/ropetrace"
 size=${RT_DEBUG_SIZE:-640x360}
 spp=${RT_DEBUG_SPP:-16}
 tmp=$(mktemp -d)
-md="$tmp/gpu_debug.md"
+# straight into $OUT when set: a run cut short by its time limit still brings back what it did
+md=${OUT:+$OUT/gpu_debug.md}
+md=${md:-$tmp/gpu_debug.md}
 status=0
 now() { date +%s.%N; }
 secs() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", b - a }'; }
@@ -53,7 +55,7 @@ for s in two_cylinder_engine/2CylinderEngine.glb damaged_helmet/DamagedHelmet.gl
     {
         echo "## $s"
         echo
-        echo "- \`compare\`: exit $rc in $(secs "$t0" "$t1") s; \`pixel --backend both --bounce 2 --steps\` at the centre: exit $prc in $(secs "$t1" "$t2") s; a plain \`render --backend gl\` of the same frame: $(secs "$t2" "$t3") s (wall, process start and scene load included)"
+        echo "- \`compare\`: exit $rc in $(secs "$t0" "$t1") s; \`pixel --backend both --bounce 1 --sample 0 --steps\` at the centre: exit $prc in $(secs "$t1" "$t2") s; a plain \`render --backend gl\` of the same frame: $(secs "$t2" "$t3") s (wall, process start and scene load included)"
         echo
         echo '```'
         head -n 40 "$tmp/c.txt"
@@ -64,6 +66,5 @@ for s in two_cylinder_engine/2CylinderEngine.glb damaged_helmet/DamagedHelmet.gl
     } >>"$md"
 done
 cat "$md"
-[ -n "${OUT:-}" ] && cp "$md" "$OUT/gpu_debug.md"
 rm -rf "$tmp"
 exit $status
