@@ -100,8 +100,8 @@ void rt_help_render(FILE *out)
             "                        over the paths; at scale S pixel (x, y) shows low-res pixel\n"
             "                        (x/S, y/S)); with a re-trace pass also\n"
             "                        stats.retrace.bounceK.* (each pixel's own re-traced paths);\n"
-            "                        --stats gets \"traced\" totals per pass (rays, nodes, tris).\n"
-            "                        Not with --frames\n"
+            "                        --stats gets \"traced\" totals per pass (rays, nodes, tris);\n"
+            "                        with --frames for every frame (its EXR, its frames entry)\n"
             "  --reference REF       compare the image (8-bit sRGB, as `diff` does: this render is\n"
             "                        A, REF is B) with REF (EXR or PNG of the same size): psnr,\n"
             "                        max and rmse on the summary line, and an \"error\" object\n"
@@ -296,8 +296,6 @@ static int parse_args(int argc, char **argv, rt_cli_opts *o, render_opts *r, con
         return rt_cli_usage("render", "--time and --start both set the first frame's time");
     if (r->frames > 1 && r->reference)
         return rt_cli_usage("render", "--reference compares one image; it does not go with --frames %lu", r->frames);
-    if (r->aov_stats && r->frames_set)
-        return rt_cli_usage("render", "--aov-stats is for one still frame; it does not go with --frames");
     if (r->aov_stats && !any_exr_output(r) && !r->stats)
         return rt_cli_usage("render", "--aov-stats writes EXR channels and --stats totals: give -o OUT.exr or --stats");
     ur = rt_cli_frame_check("render", &r->frame);
@@ -406,6 +404,21 @@ static void config_json(rt_json *j, const char *scene, const rt_cli_opts *o, con
                    o->threads, tile, rt_builder_name(o->accel.build.builder),
                    rt_build_desc_defaults(o->accel.build).max_leaf, (int)o->accel.flatten,
                    (f->flags & RT_FRAME_NEE) ? "true" : "false");
+}
+
+/* "traced": the rays, nodes and triangles each pass's statistics records add up to */
+static void traced_json(rt_json *j, const rt_cpu_images *img)
+{
+    uint64_t tg[3], ti[3], tr[3];
+    rt_cpu_images_traced(img, tg, ti, tr);
+    rt_json_printf(j, "\"traced\": {\"gbuffer\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}, "
+                      "\"indirect\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
+                   (unsigned long long)tg[2], (unsigned long long)tg[0], (unsigned long long)tg[1],
+                   (unsigned long long)ti[2], (unsigned long long)ti[0], (unsigned long long)ti[1]);
+    if (img->aov_retrace)
+        rt_json_printf(j, ", \"retrace\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
+                       (unsigned long long)tr[2], (unsigned long long)tr[0], (unsigned long long)tr[1]);
+    rt_json_printf(j, "}");
 }
 
 static void timings_json(rt_json *j, double load_ms, double accel_ms, double prep_ms,
@@ -540,6 +553,25 @@ static rt_status reference_error(const char *ref, const uint8_t *ref_rgb, int rw
     return st;
 }
 
+/* The statistics frame's records into img, once its images are img's (stats_aov.h must not
+ * change an image); si is freed either way. */
+static rt_status take_stats(rt_status st, rt_cpu_images *img, rt_cpu_images *si, const char *backend)
+{
+    const char *differs = st == RT_OK ? rt_cpu_images_differ(img, si) : NULL;
+    if (differs)
+        st = rt_fail(RT_ERR_RUNTIME, "render --aov-stats: %s: the statistics kernels' %s image differs from the "
+                                     "normal kernels' (core/kernels/stats_aov.h must not change an image)",
+                     backend, differs);
+    if (st == RT_OK) {
+        img->aov = si->aov;
+        img->aov_bounces = si->aov_bounces;
+        img->aov_retrace = si->aov_retrace;
+        si->aov = NULL;
+    }
+    rt_cpu_images_free(si);
+    return st;
+}
+
 /* The backend of a run, made for the first frame and kept for the others. */
 typedef struct render_backend {
     rt_cpu_renderer *cpu;
@@ -590,6 +622,10 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         if (st == RT_OK)
             st = rt_gl_renderer_render(b->glr, frame, img, NULL);
         *upload = b->glr ? rt_gl_renderer_take_uploaded(b->glr) : 0u;
+        if (st == RT_OK && r->aov_stats) { /* after the timed frame, as on the CPU */
+            rt_cpu_images si = {0};
+            st = take_stats(rt_gl_renderer_render_stats(b->glr, frame, &si), img, &si, "gl");
+        }
         return st;
     }
 #endif
@@ -607,14 +643,10 @@ static rt_status render_frame(const rt_cli_opts *o, const render_opts *r, render
         kd.render = &view;
         st = rt_cpu_render(b->cpu, &kd, frame, img);
         /* after the timed frame, so the timings are the normal kernels' */
-        rt_cpu_images si = {0};
-        if (st == RT_OK && r->aov_stats)
-            st = rt_cpu_render_stats(b->cpu, &kd, frame, &si);
-        img->aov = si.aov;
-        img->aov_bounces = si.aov_bounces;
-        img->aov_retrace = si.aov_retrace;
-        si.aov = NULL;
-        rt_cpu_images_free(&si);
+        if (st == RT_OK && r->aov_stats) {
+            rt_cpu_images si = {0};
+            st = take_stats(rt_cpu_render_stats(b->cpu, &kd, frame, &si), img, &si, "cpu");
+        }
     }
     (void)o, (void)scene, (void)moved, (void)deformed;
     return st;
@@ -753,8 +785,13 @@ int rt_cmd_render(int argc, char **argv)
                            accel->header.scene_node_count);
             if (isfinite(refit_sah))
                 rt_json_printf(&seq, ", \"refit_sah\": %.17g", refit_sah);
-            rt_json_printf(&seq, "}, \"pose_us\": %.1f, \"mesh_update_us\": %.1f, \"upload_bytes\": %llu, \"timings\": %s}",
+            rt_json_printf(&seq, "}, \"pose_us\": %.1f, \"mesh_update_us\": %.1f, \"upload_bytes\": %llu, \"timings\": %s",
                            ms[0] * 1e3 * (k > 0), mesh_us, (unsigned long long)upload, tim.buf);
+            if (img.aov) {
+                rt_json_printf(&seq, ", ");
+                traced_json(&seq, &img);
+            }
+            rt_json_printf(&seq, "}");
         }
         if (st == RT_OK && !o.quiet && r.frames_set)
             fprintf(stderr, "render: frame %u (time %.9g): %ux%u, %u spp, %u bounces, scale %u%s: %.1f ms -> %s%s\n",
@@ -775,17 +812,9 @@ int rt_cmd_render(int argc, char **argv)
         rt_json_printf(&stats, "], ");
         if (r.reference)
             rt_json_printf(&stats, "\"error\": %s, ", err.buf);
-        if (img.aov) {
-            uint64_t tg[3], ti[3], tr[3];
-            rt_cpu_images_traced(&img, tg, ti, tr);
-            rt_json_printf(&stats, "\"traced\": {\"gbuffer\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}, "
-                                   "\"indirect\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
-                           (unsigned long long)tg[2], (unsigned long long)tg[0], (unsigned long long)tg[1],
-                           (unsigned long long)ti[2], (unsigned long long)ti[0], (unsigned long long)ti[1]);
-            if (img.aov_retrace)
-                rt_json_printf(&stats, ", \"retrace\": {\"rays\": %llu, \"nodes\": %llu, \"tris\": %llu}",
-                               (unsigned long long)tr[2], (unsigned long long)tr[0], (unsigned long long)tr[1]);
-            rt_json_printf(&stats, "}, ");
+        if (img.aov && !r.frames_set) {
+            traced_json(&stats, &img);
+            rt_json_printf(&stats, ", ");
         }
         if (r.frames_set)
             rt_json_printf(&stats, "\"frames\": [%s], ", seq.buf ? seq.buf : "");

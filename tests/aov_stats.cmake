@@ -33,7 +33,7 @@ if(TARGET ropetrace)
   set(RT_AOV_EXPECT sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_expect.sh 2 $<TARGET_FILE:ropetrace> render builtin:cornell
       --size 8x6 --spp 1 --aov-stats)
   add_test(NAME aov_stats_cli_png_only COMMAND ${RT_AOV_EXPECT} -o ${CMAKE_BINARY_DIR}/aov_png_only.png)
-  add_test(NAME aov_stats_cli_frames COMMAND ${RT_AOV_EXPECT} --frames 2 -o ${CMAKE_BINARY_DIR}/aov_seq_%d.exr)
+  add_test(NAME aov_stats_cli_frames_png_only COMMAND ${RT_AOV_EXPECT} --frames 2 -o ${CMAKE_BINARY_DIR}/aov_seq_%d.png)
   add_test(NAME aov_stats_cli_value COMMAND ${RT_AOV_EXPECT}=1 -o ${CMAKE_BINARY_DIR}/aov_value.exr)
   # 3 x 17 x 16384^2 words: beyond the kernels' uint index, refused before the frame is rendered
   add_test(NAME aov_stats_cli_too_many_words

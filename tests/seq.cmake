@@ -20,6 +20,9 @@ if(TARGET ropetrace)
       # the generated town: node channels built in code, posed and uploaded as a file's are
       add_test(NAME seq_alone_town COMMAND ${RT_SEQ_CHECK} alone ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_town builtin:town:64 cpu gl)
       set_tests_properties(seq_alone_town PROPERTIES TIMEOUT 300)
+      # --aov-stats per frame: the statistics of a moving scene's refit trees, CPU = GL
+      add_test(NAME seq_aov_town COMMAND ${RT_SEQ_CHECK} aov ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_aov builtin:town:64 cpu gl)
+      set_tests_properties(seq_aov_town PROPERTIES TIMEOUT 300)
       add_test(NAME seq_gl_upload COMMAND ${RT_SEQ_CHECK} upload ${RT_EXE} ${CMAKE_BINARY_DIR}/seq_upload
                ${RT_SHARED_DIR}/scenes/simple_instancing/SimpleInstancing.glb ${RT_TRUCK})
       set_tests_properties(seq_gl_upload PROPERTIES TIMEOUT 120)

@@ -13,6 +13,11 @@ usage: seq_check.py CHECK ROPETRACE WORKDIR SCENE [BACKEND...]
             frame a static scene uploads the same few bytes every frame (the frame constants) and
             its scene tree is left as it is ("none"); a moving one uploads more than that, far less
             than its first frame, and refits or rebuilds
+  aov       `--aov-stats` with a 3-frame sequence (fixed rope order on every backend): each frame's
+            EXR has the statistics channels and its "frames" entry a "traced" object (rays in
+            every pass, nodes changing as the scene moves), the top level none; the colours equal
+            the frame rendered alone; with two backends every channel, statistics included, and
+            every frame's "traced" are equal
 """
 import json
 import os
@@ -122,11 +127,45 @@ def check_upload(exe, wd, scene, backends):
         check(f["scene_tree"]["method"] in ("refit", "rebuild"), "moving: frame %d updates its tree" % f["frame"])
 
 
+def check_aov(exe, wd, scene, backends):
+    n, fps, traced = 3, 2.0, {}
+    for be in backends:
+        pat, stats = wd + "/aov_" + be + "_%d.exr", wd + "/aov_" + be + ".json"
+        r = run(exe, "render", scene, "--backend", be, "--rope-order", "fixed", *COMMON, "--frames", n, "--fps",
+                repr(fps), "--aov-stats", "-o", pat, "--stats", stats)
+        check(r.returncode == 0, be + ": the sequence renders with --aov-stats")
+        if r.returncode != 0:
+            continue
+        st = json.load(open(stats))
+        fr = st.get("frames", [])
+        check("traced" not in st, be + ": no top-level traced in a sequence's --stats")
+        tr = [f.get("traced", {}) for f in fr]
+        traced[be] = tr
+        check(len(tr) == n and all(t.get(p, {}).get("rays", 0) > 0 for t in tr for p in ("gbuffer", "indirect")),
+              be + ": every frame entry has traced rays for the G-buffer and indirect passes")
+        nodes = [t.get("indirect", {}).get("nodes") for t in tr]
+        check(len(set(nodes)) > 1, be + ": the indirect pass's nodes change over the frames %s" % nodes)
+        for k in range(n):
+            seq = pat.replace("%d", str(k))
+            info = run("oiiotool", "--info", "-v", seq).stdout
+            check("stats.primary.nodes" in info and "stats.bounce1.rays" in info, "%s: frame %d has the statistics channels" % (be, k))
+            alone = wd + "/aov_%s_alone_%d.exr" % (be, k)
+            r = run(exe, "render", scene, "--backend", be, "--rope-order", "fixed", *COMMON, "--time", repr(k / fps),
+                    "--frame", k, "-o", alone)
+            r2 = run("oiiotool", "--fail", "0", "--warn", "0", seq, "--ch", "R,G,B", alone, "--ch", "R,G,B", "--diff")
+            check(r.returncode == 0 and r2.returncode == 0, "%s: frame %d's colours equal the frame alone" % (be, k))
+    if len(backends) == 2 and len(traced) == 2:
+        for k in range(n):
+            a, b = (wd + "/aov_%s_%d.exr" % (be, k) for be in backends)
+            check(same(a, b), "frame %d: every channel of %s equals %s's" % (k, backends[0], backends[1]))
+        check(traced[backends[0]] == traced[backends[1]], "the frames' traced totals are equal on both backends")
+
+
 def main():
     name, exe, wd, scene = sys.argv[1:5]
     backends = sys.argv[5:] or ["cpu"]
     os.makedirs(wd, exist_ok=True)
-    {"alone": check_alone, "frame": check_frame, "upload": check_upload}[name](exe, wd, scene, backends)
+    {"alone": check_alone, "frame": check_frame, "upload": check_upload, "aov": check_aov}[name](exe, wd, scene, backends)
     print("%d failure(s)" % failures)
     return 1 if failures else 0
 
