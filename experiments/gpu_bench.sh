@@ -21,6 +21,8 @@
 # Duration: prepare builds the lean preset here (a few minutes on 2 cores); run renders 17 scenes x
 # 2 scales x (21 frames at 1 spp + 11 at 16 spp) at 1920x1080 plus the checks (about 8 minutes on
 # an H100; hours under llvmpipe: use the RT_BENCH_* settings above there).
+# On a fresh machine the NVIDIA driver first compiles every program (kernel-check's alone took
+# over 120 s on an H200, 2026-12-24; later runs hit its disk cache): give the first call minutes.
 set -eu
 
 root=$(cd "$(dirname "$0")/.." && pwd)

@@ -9,6 +9,8 @@
 # Writes a markdown report to stdout (and $OUT/gpu_debug.md when $OUT is set); exit 1 if a
 # compare does not say "identical" (exit 0), 3 if a backend could not run.
 # Environment: RT_DEBUG_SIZE (default 640x360), RT_DEBUG_SPP (default 16).
+# On a fresh machine the first compare waits for the driver to compile the normal and step-log
+# programs (more than 100 s for the first scene on an H200, 2026-12-24; then 0.9 s a compare).
 set -u
 root=$(cd "$(dirname "$0")/.." && pwd)
 dist="$root/build/gpu_bench"
