@@ -91,23 +91,29 @@ static int build_room(rt_mesh *m)
     return set_mesh(m, "room", pos, 12, NULL, idx, sub, 14, 4);
 }
 
-static int build_box(rt_mesh *m)
+/* An axis-aligned box [lo, hi] as 8 vertices (bit 0 of the index -> x, bit 1 -> y, bit 2 -> z)
+ * from vertex `first` and 12 triangles: the room's quads reversed, counter-clockwise seen from
+ * outside. */
+static void box_tris(const float lo[3], const float hi[3], uint32_t first, float *pos, uint32_t *idx)
 {
-    float pos[8 * 3];
-    for (int i = 0; i < 8; ++i) {
-        pos[3 * i + 0] = (i & 1) ? 0.5f : -0.5f;
-        pos[3 * i + 1] = (i & 2) ? 0.5f : -0.5f;
-        pos[3 * i + 2] = (i & 4) ? 0.5f : -0.5f;
-    }
-    /* the room's quads reversed: counter-clockwise seen from outside */
     static const uint32_t quads[6][4] = {{0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1},
                                          {4, 5, 7, 6}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    uint32_t idx[12 * 3], sub[12] = {0};
+    for (int i = 0; i < 8; ++i)
+        for (int k = 0; k < 3; ++k)
+            pos[3 * i + k] = (i >> k & 1) ? hi[k] : lo[k];
     for (int q = 0; q < 6; ++q) {
         const uint32_t *v = quads[q];
-        uint32_t t[6] = {v[0], v[1], v[2], v[0], v[2], v[3]};
+        uint32_t t[6] = {first + v[0], first + v[1], first + v[2], first + v[0], first + v[2], first + v[3]};
         memcpy(&idx[6 * q], t, sizeof t);
     }
+}
+
+static int build_box(rt_mesh *m)
+{
+    static const float lo[3] = {-0.5f, -0.5f, -0.5f}, hi[3] = {0.5f, 0.5f, 0.5f};
+    float pos[8 * 3];
+    uint32_t idx[12 * 3], sub[12] = {0};
+    box_tris(lo, hi, 0, pos, idx);
     return set_mesh(m, "box", pos, 8, NULL, idx, sub, 12, 1);
 }
 
@@ -157,26 +163,47 @@ static int build_icosphere(rt_mesh *m)
     return set_mesh(m, "icosphere", pos, 42, pos, idx, sub, 80, 1);
 }
 
-/* object_to_world = translate(t) * rotate_y(deg) * scale(s) */
+/* An instance of mesh at object_to_world m (3x4 rows), placed by node (-1: none) with its
+ * materials at instance_materials[mat_offset ...]; local (object -> node) is the identity. */
+static int add_instance(rt_scene *s, uint32_t mesh, int32_t node, const double m[12], uint32_t mat_offset)
+{
+    rt_instance *in = rt_scene_add_instance(s);
+    if (!in || !rt_instance_set_transform(in, m))
+        return 0;
+    in->mesh = mesh;
+    in->node = node;
+    in->material_offset = mat_offset;
+    const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    memcpy(in->local, id, sizeof id);
+    return 1;
+}
+
+/* object_to_world = translate(t) * rotate_y(deg) * scale(s), with materials mats of its own */
 static int place(rt_scene *s, uint32_t mesh, const uint32_t *mats, uint32_t nmats, const float t[3], float deg,
                  const float sc[3])
 {
-    rt_instance *in = rt_scene_add_instance(s);
-    if (!in)
-        return 0;
     double a = deg * 3.14159265358979323846 / 180.0, c = cos(a), sn = sin(a);
     double m[12] = {c * sc[0], 0, sn * sc[2], t[0], 0, sc[1], 0, t[1], -sn * sc[0], 0, c * sc[2], t[2]};
-    if (!rt_instance_set_transform(in, m))
-        return 0;
-    in->mesh = mesh;
-    in->node = -1;
-    in->material_offset = s->num_instance_materials;
-    uint32_t *p = realloc(s->instance_materials, sizeof(uint32_t) * (s->num_instance_materials + nmats));
+    const uint32_t offset = s->num_instance_materials;
+    uint32_t *p = realloc(s->instance_materials, sizeof(uint32_t) * (offset + nmats));
     if (!p)
         return 0;
     s->instance_materials = p;
-    memcpy(p + s->num_instance_materials, mats, sizeof(uint32_t) * nmats);
+    memcpy(p + offset, mats, sizeof(uint32_t) * nmats);
     s->num_instance_materials += nmats;
+    return add_instance(s, mesh, -1, m, offset);
+}
+
+/* The default material (rt_material_default), last, as the loader adds it. */
+static int add_default_material(rt_scene *s)
+{
+    rt_material *def = rt_scene_add_material(s);
+    if (!def)
+        return 0;
+    rt_material_default(def);
+    if (!(def->name = malloc(8)))
+        return 0;
+    strcpy(def->name, "default");
     return 1;
 }
 
@@ -189,14 +216,8 @@ static int build_cornell(rt_scene *s)
              add_material(s, "mirror", 0.95f, 0.95f, 0.95f, 1.0f, 0.02f, 0.0f) &&
              add_material(s, "blue", 0.2f, 0.3f, 0.8f, 0.0f, 0.6f, 0.0f) &&
              add_material(s, "gold", 1.0f, 0.78f, 0.34f, 1.0f, 0.3f, 0.0f);
-    rt_material *def = ok ? rt_scene_add_material(s) : NULL;
-    if (!def)
+    if (!ok || !add_default_material(s))
         return 0;
-    rt_material_default(def);
-    def->name = malloc(8);
-    if (!def->name)
-        return 0;
-    strcpy(def->name, "default");
 
     rt_mesh *room = rt_scene_add_mesh(s);
     if (!room || !build_room(room))
@@ -261,20 +282,12 @@ static int build_car(rt_mesh *m)
 {
     static const float lo[2][3] = {{-0.9f, 0.2f, -2.0f}, {-0.75f, 0.9f, -1.0f}};
     static const float hi[2][3] = {{0.9f, 0.9f, 2.0f}, {0.75f, 1.5f, 0.9f}};
-    static const uint32_t quads[6][4] = {{0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1},
-                                         {4, 5, 7, 6}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     float pos[16 * 3];
     uint32_t idx[24 * 3], sub[24];
-    for (int b = 0; b < 2; ++b) {
-        for (int i = 0; i < 8; ++i)
-            for (int k = 0; k < 3; ++k)
-                pos[3 * (8 * b + i) + k] = (i >> k & 1) ? hi[b][k] : lo[b][k];
-        for (int q = 0; q < 6; ++q) {
-            const uint32_t *v = quads[q], o = 8u * (uint32_t)b;
-            uint32_t t[6] = {o + v[0], o + v[1], o + v[2], o + v[0], o + v[2], o + v[3]};
-            memcpy(&idx[36 * b + 6 * q], t, sizeof t);
-            sub[12 * b + 2 * q] = sub[12 * b + 2 * q + 1] = (uint32_t)b;
-        }
+    for (uint32_t b = 0; b < 2; ++b) {
+        box_tris(lo[b], hi[b], 8u * b, pos + 24 * b, idx + 36 * b);
+        for (int t = 0; t < 12; ++t)
+            sub[12 * b + t] = b;
     }
     return set_mesh(m, "car", pos, 16, NULL, idx, sub, 24, 2);
 }
@@ -286,19 +299,6 @@ static int build_ground(rt_mesh *m, float lo, float hi)
     return set_mesh(m, "ground", pos, 4, NULL, idx, sub, 2, 1);
 }
 
-static int town_instance(rt_scene *s, uint32_t mesh, int32_t node, const double m[12], uint32_t mat_offset)
-{
-    rt_instance *in = rt_scene_add_instance(s);
-    if (!in || !rt_instance_set_transform(in, m))
-        return 0;
-    in->mesh = mesh;
-    in->node = node;
-    in->material_offset = mat_offset;
-    const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-    memcpy(in->local, id, sizeof id);
-    return 1;
-}
-
 static int build_town(rt_scene *s, uint32_t n)
 {
     static const float paints[TOWN_PAINTS][3] = {{0.7f, 0.08f, 0.06f}, {0.1f, 0.2f, 0.6f}, {0.85f, 0.7f, 0.1f},
@@ -308,13 +308,8 @@ static int build_town(rt_scene *s, uint32_t n)
              add_material(s, "glass", 0.05f, 0.06f, 0.08f, 1.0f, 0.1f, 0.0f);
     for (int p = 0; ok && p < TOWN_PAINTS; ++p)
         ok = add_material(s, "paint", paints[p][0], paints[p][1], paints[p][2], 0.3f, 0.4f, 0.0f);
-    rt_material *def = ok ? rt_scene_add_material(s) : NULL;
-    if (!def)
+    if (!ok || !add_default_material(s))
         return 0;
-    rt_material_default(def);
-    if (!(def->name = malloc(8)))
-        return 0;
-    strcpy(def->name, "default");
     const uint32_t g = (uint32_t)ceil(sqrt(n / 4.0));
     const double side = g * TOWN_BLOCK;
     rt_mesh *ground = rt_scene_add_mesh(s), *box = ground && build_ground(ground, (float)(-0.5 * TOWN_BLOCK),
@@ -338,12 +333,12 @@ static int build_town(rt_scene *s, uint32_t n)
         im[SLOT_CAR + 2 * p + 1] = TOWN_GLASS;
     }
     const double id[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-    if (!town_instance(s, 0, -1, id, SLOT_GROUND))
+    if (!add_instance(s, 0, -1, id, SLOT_GROUND))
         return 0;
     for (uint32_t b = 0; b < g * g; ++b) {
         double h = 3.0 + 9.0 * town_hash(b, 0), cx = (b % g + 0.5) * TOWN_BLOCK, cz = (b / g + 0.5) * TOWN_BLOCK;
         const double m[12] = {8, 0, 0, cx, 0, h, 0, 0.5 * h, 0, 0, 8, cz};
-        if (!town_instance(s, 1, -1, m, SLOT_BUILDING))
+        if (!add_instance(s, 1, -1, m, SLOT_BUILDING))
             return 0;
     }
     if (!(s->nodes = calloc(n, sizeof *s->nodes)) || !(s->animations = calloc(1, sizeof *s->animations)))
@@ -395,7 +390,7 @@ static int build_town(rt_scene *s, uint32_t n)
         rt_mat4_trs(nd->translation, nd->rotation, nd->scale, w);
         const double m[12] = {w[0], w[4], w[8], w[12], w[1], w[5], w[9], w[13], w[2], w[6], w[10], w[14]};
         uint32_t slot = kind == 2 ? SLOT_CAR + 2 * paint : kind == 1 ? SLOT_VAN + paint : SLOT_POD + paint;
-        if (!town_instance(s, kind, (int32_t)i, m, slot))
+        if (!add_instance(s, kind, (int32_t)i, m, slot))
             return 0;
     }
     s->env[0] = 0.75f;
