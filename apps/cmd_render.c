@@ -553,22 +553,16 @@ static rt_status reference_error(const char *ref, const uint8_t *ref_rgb, int rw
     return st;
 }
 
-/* The statistics frame's records into img, once its images are img's (stats_aov.h must not
- * change an image); si is freed either way. */
+/* The statistics frame's records into img (rt_cpu_images_adopt_stats); si is freed either way. */
 static rt_status take_stats(rt_status st, rt_cpu_images *img, rt_cpu_images *si, const char *backend)
 {
-    const char *differs = st == RT_OK ? rt_cpu_images_differ(img, si) : NULL;
+    const char *differs = st == RT_OK ? rt_cpu_images_adopt_stats(img, si) : NULL;
+    if (st != RT_OK)
+        rt_cpu_images_free(si);
     if (differs)
         st = rt_fail(RT_ERR_RUNTIME, "render --aov-stats: %s: the statistics kernels' %s image differs from the "
                                      "normal kernels' (core/kernels/stats_aov.h must not change an image)",
                      backend, differs);
-    if (st == RT_OK) {
-        img->aov = si->aov;
-        img->aov_bounces = si->aov_bounces;
-        img->aov_retrace = si->aov_retrace;
-        si->aov = NULL;
-    }
-    rt_cpu_images_free(si);
     return st;
 }
 

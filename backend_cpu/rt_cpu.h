@@ -143,4 +143,20 @@ static inline const char *rt_cpu_images_differ(const rt_cpu_images *a, const rt_
     return NULL;
 }
 
+/* A statistics frame's records (stats, from rt_cpu_render_stats or rt_gl_renderer_render_stats)
+ * moved into img, the normal frame's images, when their images agree; stats is freed either way.
+ * Returns rt_cpu_images_differ's pass name when they do not (img then gets no records). */
+static inline const char *rt_cpu_images_adopt_stats(rt_cpu_images *img, rt_cpu_images *stats)
+{
+    const char *differs = rt_cpu_images_differ(img, stats);
+    if (!differs) {
+        img->aov = stats->aov;
+        img->aov_bounces = stats->aov_bounces;
+        img->aov_retrace = stats->aov_retrace;
+        stats->aov = NULL;
+    }
+    rt_cpu_images_free(stats);
+    return differs;
+}
+
 #endif

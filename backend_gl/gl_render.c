@@ -674,19 +674,14 @@ rt_status rt_gl_render_frames(const rt_gl_render_run *run, const rt_accel *accel
                     p < RT_PASS_COUNT ? ms[p] : rt_gl_renderer_last_wall_ms(r);
     }
     if (st == RT_OK && run->stats) {
-        rt_cpu_images si;
+        rt_cpu_images si = {0};
         st = rt_gl_renderer_render_stats(r, frame, &si);
-        const char *differs = st == RT_OK ? rt_cpu_images_differ(out, &si) : NULL;
+        const char *differs = st == RT_OK ? rt_cpu_images_adopt_stats(out, &si) : NULL;
+        if (st != RT_OK)
+            rt_cpu_images_free(&si);
         if (differs)
             st = rt_fail(RT_ERR_RUNTIME, "GL renderer: the statistics programs' %s image differs from the normal "
                                          "programs' (core/kernels/stats_aov.h must not change an image)", differs);
-        if (st == RT_OK) {
-            out->aov = si.aov;
-            out->aov_bounces = si.aov_bounces;
-            out->aov_retrace = si.aov_retrace;
-            si.aov = NULL;
-        }
-        rt_cpu_images_free(&si);
     }
     if (st == RT_OK) {
         double total = 0.0;

@@ -72,7 +72,6 @@ prepare() {
 }
 
 . "$root/experiments/common.sh"
-json_num() { rt_exp_json_num "$@"; }
 
 run() {
     cd "$root"
@@ -129,8 +128,8 @@ run() {
                 -o "$tmp/${t}_cpu.exr"
             "$rt" diff "$dist/ref/$t.exr" "$tmp/${t}_gl.exr" --json >"$tmp/d_gl.json"
             "$rt" diff "$dist/ref/$t.exr" "$tmp/${t}_cpu.exr" --json >"$tmp/d_cpu.json"
-            echo "| $s | $spp | $(json_num "$tmp/d_gl.json" mean) / $(json_num "$tmp/d_gl.json" max) |" \
-                "$(json_num "$tmp/d_gl.json" over_1) | $(json_num "$tmp/d_cpu.json" max) |" >>"$md"
+            echo "| $s | $spp | $(rt_exp_json_num "$tmp/d_gl.json" mean) / $(rt_exp_json_num "$tmp/d_gl.json" max) |" \
+                "$(rt_exp_json_num "$tmp/d_gl.json" over_1) | $(rt_exp_json_num "$tmp/d_cpu.json" max) |" >>"$md"
         done
     done
 
@@ -167,7 +166,7 @@ run() {
                 echo "| $s | | $spp | $label | failed: $(grep -v '^render:' "$tmp/r.log" | tail -n 1) |" >>"$md"
                 continue
             fi
-            tris=$(json_num "$tmp/st.json" triangles)
+            tris=$(rt_exp_json_num "$tmp/st.json" triangles)
             grep '^gl-bench:' "$tmp/r.log" | awk -v s="$s" -v t="$tris" -v sc="$label" -v spp=$spp '{
                 for (i = 2; i < NF; i += 2) v[$i] = $(i + 1)
                 tot = v["gbuffer_ms"] + v["indirect_ms"] + v["rows_ms"] + v["cols_ms"] + v["retrace_ms"] + v["compose_ms"]
@@ -193,11 +192,11 @@ run() {
     for s in $ref_scenes; do
         "$rt" render "$(scene_path "$s")" --backend cpu --size "$cpu_size" --spp 1 --bounces 2 --indirect-scale 1 \
             --quiet --stats "$tmp/c.json" --aov-stats
-        g=$(json_num "$tmp/c.json" gbuffer_ms)
+        g=$(rt_exp_json_num "$tmp/c.json" gbuffer_ms)
         tg=$(sed -n 's/.*"gbuffer": {"rays": \([0-9]*\).*/\1/p' "$tmp/c.json")
         ti=$(sed -n 's/.*"indirect": {"rays": \([0-9]*\).*/\1/p' "$tmp/c.json")
-        i=$(json_num "$tmp/c.json" indirect_ms)
-        c=$(json_num "$tmp/c.json" compose_ms)
+        i=$(rt_exp_json_num "$tmp/c.json" indirect_ms)
+        c=$(rt_exp_json_num "$tmp/c.json" compose_ms)
         awk -v s="$s" -v g="$g" -v i="$i" -v c="$c" -v tg="$tg" -v ti="$ti" 'BEGIN {
             printf "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", s, g, i, c, (g > 0 ? tg / (g * 1e3) : 0),
                 (i > 0 ? ti / (i * 1e3) : 0) }' >>"$md"
