@@ -1,8 +1,9 @@
 /* intersect.h - the per-ray set-up, the conservative slab test and the watertight ray/triangle
  * test, shared by the C and the GLSL traversal.
  *
- * Denormals: GPUs may flush them to zero, C does not. Values that feed a decision (the prepared
- * ray's origin and direction, edge functions, the determinant, t) are flushed explicitly (rt_ftz),
+ * Denormals: GPUs may flush them to zero, C does not. Values that feed a decision or a later ray
+ * (the prepared ray's origin and direction, edge functions, the determinant, t, the barycentrics)
+ * are flushed explicitly (rt_ftz),
  * so both sides see the same zeros. Bit
  * identity still assumes no intermediate product underflows (vertex coordinates relative to the
  * ray origin not below about 2^-60 unless zero) and nothing overflows (coordinates below 2^60). */
@@ -236,8 +237,11 @@ RT_FN_FLAT bool rt_intersect_tri(RtRayPre r, vec3 v0, vec3 v1, vec3 v2, float tm
         return false;
     RT_PRECISE float hu0 = ev * rcpdet;
     RT_PRECISE float hv0 = ew * rcpdet;
-    RT_PRECISE float hu = hu0 * dsc;
-    RT_PRECISE float hv = hv0 * dsc;
+    /* flushed too: a ray starting on a triangle's edge (a path leaving a concave corner) gives
+     * a denormal barycentric there, which a GPU makes 0; the hit point, and the next ray's
+     * origin, would then differ (builtin:cornell's floor-wall edge on an H200) */
+    RT_PRECISE float hu = rt_ftz(hu0 * dsc);
+    RT_PRECISE float hv = rt_ftz(hv0 * dsc);
     RT_DEREF(tuv) = make_vec3(t, hu, hv);
     return true;
 }

@@ -58,7 +58,7 @@ RT_FN float rt_exp(float x)
     /* 2^k, k in [-126, 127]: build the exponent field directly */
     RT_PRECISE float scale = rt_as_float(rt_float_to_uint(kf + 127.0f) << 23u);
     RT_PRECISE float e = p * scale;
-    return e;
+    return rt_ftz(e); /* x in [-87, -86]: a denormal, which a GPU makes 0 */
 }
 
 /* (cos, sin) of 2*pi*u for any finite u. */
@@ -100,7 +100,7 @@ RT_FN float rt_powu(float x, uint n)
         b = b * b;
         e = e >> 1u;
     }
-    return r;
+    return rt_ftz(r); /* once a product underflows C and a GPU differ only in denormals, which this makes 0 */
 }
 
 /* sRGB EOTF of an 8-bit code, and code / 255, both correctly rounded. */
@@ -135,10 +135,11 @@ RT_FN vec3 rt_lerp3(vec3 a, vec3 b, float t)
 {
     return v3_add(a, v3_scale(v3_sub(b, a), t));
 }
-/* acc + a * w, componentwise */
+/* acc + a * w, componentwise; a product that underflows counts 0, as on a GPU */
 RT_FN vec4 rt_v4_madd(vec4 acc, vec4 a, float w)
 {
-    RT_PRECISE vec4 r = make_vec4(acc.x + a.x * w, acc.y + a.y * w, acc.z + a.z * w, acc.w + a.w * w);
+    RT_PRECISE vec4 r = make_vec4(acc.x + rt_ftz(a.x * w), acc.y + rt_ftz(a.y * w), acc.z + rt_ftz(a.z * w),
+                                  acc.w + rt_ftz(a.w * w));
     return r;
 }
 

@@ -58,8 +58,14 @@ RT_FN vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
 /* the next float after x towards +inf (up) or -inf; x finite */
 RT_FN float rt_next_float(float x, bool up)
 {
+    /* from 0, +-2^-64 rather than the smallest normal: a ray leaving the plane y = 0 from 2^-126
+     * has vertex coordinates of that size relative to its origin, and the intersector's products
+     * of them underflow, to denormals in C and to 0 on a GPU (a shadow ray met the floor it left
+     * at t = +0 on an H200 and at -0 in C: test_ftz). 2^-64 keeps those products normal for
+     * triangles down to ~2^-30 across; it is no nearer a real neighbour than any nonzero
+     * coordinate's next float at that scale. */
     if (x == 0.0f)
-        return up ? rt_as_float(0x00800000u) : rt_as_float(0x80800000u); /* +-smallest normal: GPUs flush denormals */
+        return up ? rt_as_float(0x1F800000u) : rt_as_float(0x9F800000u);
     uint b = rt_as_uint(x);
     bool away = (x > 0.0f) == up;
     return rt_as_float(away ? b + 1u : b - 1u);
