@@ -31,8 +31,10 @@ GL times are GPU times only on a GPU machine: --gpu on llvmpipe measures the CPU
 the GL renderer). On the GPU machine the steps run alone as
   RT_BACKEND=gl RT_SIZE=1920x1080 RT_SPP=1 RT_RUNS=1 experiments/scale_vs_error.sh --build DIR
 (experiments/gpu_bench.sh's table has the same scale 1 / 2 per-pass times).
-The full run takes hours here (the references alone: 5-20 min; pareto.py about 2 hours);
---quick runs every step at a small size on builtin:cornell (Table 1: every scene, as always).
+The full run took 18 minutes on this 2-core machine on 2026-12-24 (references rendered anew:
+the kernels had changed), Table 1 and pareto.py about 4 minutes each; it needs
+python3-matplotlib for the plots (tools/setup.sh installs it). --quick runs every step at a
+small size on builtin:cornell (Table 1: every scene, as always).
 
   --build DIR   the build holding ropetrace (default: build/release)
   --cache DIR   the reference cache shared with goal11.sh / pareto.py (default: out/references)
@@ -58,6 +60,11 @@ while [ $# -gt 0 ]; do
     esac
     shift
 done
+# the figures are PNG plots: refuse now rather than write figure3/ without them after 18 minutes
+if [ "$quick" = 0 ] && ! /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
+    echo "reproduce.sh: python3-matplotlib is not installed (the plots of figure3/ need it): apt-get install python3-matplotlib, or bash tools/setup.sh" >&2
+    exit 2
+fi
 . "$here/common.sh"
 exe=$(rt_exp_binary reproduce.sh "$build")
 [ -n "$out" ] || out=$here/results/$(date -u +%Y-%m-%d)

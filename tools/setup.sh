@@ -9,8 +9,8 @@ cd "$root"
 
 pkgs="build-essential cmake pkg-config libosmesa6-dev libegl-dev libgl-dev libegl-mesa0
 libgl1-mesa-dri libembree-dev libtinygltf-dev nlohmann-json3-dev libstb-dev libopenexr-dev
-libopenimageio-dev openimageio-tools glslang-tools python3-numpy assimp-testmodels clang
-libclang-rt-14-dev"
+libopenimageio-dev openimageio-tools glslang-tools python3-numpy python3-matplotlib
+assimp-testmodels clang libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
