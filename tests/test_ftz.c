@@ -11,7 +11,10 @@
  * Found on an H200: a path leaving builtin:cornell's floor-wall edge got a denormal barycentric
  * (0 on the GPU), and a shadow ray leaving the floor (y = 0) from the smallest normal float above
  * it met the floor at t = +0 on the GPU and -0 in C (a lost light sample in 21 % of kernel-check's
- * pixels). Both frames below showed it before the fixes. */
+ * pixels). The first two frames below are those two. With spawn.h's old step from zero this
+ * test fails 8 of its checks, the first frame at its low-res pixel 11 as kernel-check did on the
+ * GPU; the flushes of rt_exp, rt_powu and the upsampling weights are not exercised by these
+ * frames (they are there because a GPU flushes those values too). */
 #include "backend_cpu/rt_cpu.h"
 #include "core/rt_frame.h"
 #include "rt_test.h"
@@ -21,7 +24,6 @@
 #if defined(__SSE2__)
 #include <pmmintrin.h>
 #include <xmmintrin.h>
-#endif
 
 typedef struct frame_case {
     const char *scene;
@@ -37,27 +39,23 @@ static rt_cpu_renderer *renderer(int flush)
     d.threads = 2;
     d.progress = 0;
     rt_cpu_renderer *r = NULL;
-#if defined(__SSE2__)
     unsigned int saved = _mm_getcsr();
     if (flush) {
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
     }
-#endif
     rt_status st = rt_cpu_create(&d, &r);
-#if defined(__SSE2__)
     _mm_setcsr(saved);
-#endif
     REQUIRE(st == RT_OK, "cpu: %s", rt_last_error());
-    (void)flush;
     return r;
 }
 
-/* the first differing 32-bit word of two images of n elements of `words` words each */
-static void same(const char *what, const char *pass, const void *a, const void *b, size_t n, size_t words)
+/* whether two images of n elements of `words` 32-bit words each are equal (else the first
+ * differing word is reported) */
+static int same(const char *what, const char *pass, const void *a, const void *b, size_t n, size_t words)
 {
     if (!a && !b)
-        return;
+        return 1;
     REQUIRE(a && b, "%s: %s image missing on one side", what, pass);
     const uint32_t *x = a, *y = b;
     size_t diff = 0, first = 0;
@@ -66,6 +64,7 @@ static void same(const char *what, const char *pass, const void *a, const void *
             first = i;
     CHECK(diff == 0, "%s: %s: %zu words differ with flushed denormals; first: element %zu, word %zu: %08x (kept) vs %08x (flushed)",
           what, pass, diff, first / words, first % words, x[first], y[first]);
+    return diff == 0;
 }
 
 static void check(rt_cpu_renderer *keep, rt_cpu_renderer *flush, const frame_case *c)
@@ -100,14 +99,15 @@ static void check(rt_cpu_renderer *keep, rt_cpu_renderer *flush, const frame_cas
     snprintf(what, sizeof what, "%s %ux%u, %u spp, scale %u, upsample %u, seed %u%s", c->scene, c->w, c->h, c->spp,
              c->scale, c->upsample, c->seed, c->nee ? ", nee" : "");
     const size_t full = (size_t)c->w * c->h, lo = (size_t)f.lo_width * f.lo_height;
-    same(what, "gbuffer", a.gbuf, b.gbuf, full, sizeof *a.gbuf / 4);
-    same(what, "indirect", a.lowres, b.lowres, lo, 4);
+    int ok = same(what, "gbuffer", a.gbuf, b.gbuf, full, sizeof *a.gbuf / 4);
+    ok &= same(what, "indirect", a.lowres, b.lowres, lo, 4);
     if (c->scale > 1) {
-        same(what, "rows", a.rows, b.rows, (size_t)c->w * f.lo_height, 4);
-        same(what, "upsampled", a.upsampled, b.upsampled, full, 4);
+        ok &= same(what, "rows", a.rows, b.rows, (size_t)c->w * f.lo_height, 4);
+        ok &= same(what, "upsampled", a.upsampled, b.upsampled, full, 4);
     }
-    same(what, "color", a.color, b.color, full, 4);
-    printf("test_ftz: %s: every pass image identical\n", what);
+    ok &= same(what, "color", a.color, b.color, full, 4);
+    if (ok)
+        printf("test_ftz: %s: every pass image identical\n", what);
     rt_cpu_images_free(&a);
     rt_cpu_images_free(&b);
     rt_render_data_release(rd);
@@ -117,10 +117,6 @@ static void check(rt_cpu_renderer *keep, rt_cpu_renderer *flush, const frame_cas
 
 int main(void)
 {
-#if !defined(__SSE2__)
-    printf("test_ftz: no SSE control register on this CPU: nothing to emulate\n");
-    return 77;
-#else
     /* kernel-check's indirect frame (the lost light samples) and gpu_bench's cornell reference
      * frame (the corner's barycentric), then the same scenes at users' sample counts */
     static const frame_case cases[] = {
@@ -137,5 +133,11 @@ int main(void)
     rt_cpu_release(keep);
     rt_cpu_release(flush);
     return rt_test_finish("test_ftz");
-#endif
 }
+#else
+int main(void)
+{
+    printf("test_ftz: no SSE control register on this CPU: nothing to emulate\n");
+    return 77;
+}
+#endif
