@@ -3,10 +3,9 @@
  *
  * Denormals: GPUs may flush them to zero, C does not. Values that feed a decision or a later ray
  * (the prepared ray's origin and direction, edge functions, the determinant, t, the barycentrics)
- * are flushed explicitly (rt_ftz),
- * so both sides see the same zeros. Bit
- * identity still assumes no intermediate product underflows (vertex coordinates relative to the
- * ray origin not below about 2^-60 unless zero) and nothing overflows (coordinates below 2^60). */
+ * are flushed explicitly (rt_ftz), so both sides see the same zeros. Bit identity still assumes
+ * no intermediate product underflows (vertex coordinates relative to the ray origin not below
+ * about 2^-60 unless zero) and nothing overflows (coordinates below 2^60). */
 #ifndef RT_KERNELS_INTERSECT_H
 #define RT_KERNELS_INTERSECT_H
 #include "numeric.h"

@@ -24,7 +24,7 @@
  *
  * The origin is moved along the geometric normal, towards the side the new direction goes, by
  * d = dot(err, |ng|) (the error's extent along ng), then each component is pushed one more float
- * away (the addition itself rounds). And a small check: if the closest hit is still the (inst,
+ * away (the addition itself rounds; a zero one 2^-64 away, rt_spawn_push). And a small check: if the closest hit is still the (inst,
  * prim) just left (a ray leaving a plane cannot meet it again), the query is repeated once with
  * tmin just past that t. */
 #ifndef RT_KERNELS_SPAWN_H
@@ -58,17 +58,25 @@ RT_FN vec3 rt_spawn_error(RtInstance inst, vec3 e_obj)
 /* the next float after x towards +inf (up) or -inf; x finite */
 RT_FN float rt_next_float(float x, bool up)
 {
-    /* from 0, +-2^-64 rather than the smallest normal: a ray leaving the plane y = 0 from 2^-126
-     * has vertex coordinates of that size relative to its origin, and the intersector's products
-     * of them underflow, to denormals in C and to 0 on a GPU (a shadow ray met the floor it left
-     * at t = +0 on an H200 and at -0 in C: test_ftz). 2^-64 keeps those products normal for
-     * triangles down to ~2^-30 across; it is no nearer a real neighbour than any nonzero
-     * coordinate's next float at that scale. */
     if (x == 0.0f)
-        return up ? rt_as_float(0x1F800000u) : rt_as_float(0x9F800000u);
+        return up ? rt_as_float(0x00800000u) : rt_as_float(0x80800000u); /* +-smallest normal: GPUs flush denormals */
     uint b = rt_as_uint(x);
     bool away = (x > 0.0f) == up;
     return rt_as_float(away ? b + 1u : b - 1u);
+}
+
+/* One origin component pushed off its surface (up: towards +inf): the next float, but from 0
+ * +-2^-64 rather than the smallest normal. A ray leaving the plane y = 0 from 2^-126 has vertex
+ * coordinates of that size relative to its origin, and the intersector's products of them
+ * underflow, to denormals in C and to 0 on a GPU (a shadow ray met the floor it left at t = +0 on
+ * an H200 and at -0 in C: test_ftz). 2^-64 keeps those products normal for triangles down to
+ * ~2^-30 across; it is no nearer a real neighbour than any nonzero coordinate's next float at
+ * that scale. */
+RT_FN float rt_spawn_push(float x, bool up)
+{
+    if (x == 0.0f)
+        return up ? rt_as_float(0x1F800000u) : rt_as_float(0x9F800000u);
+    return rt_next_float(x, up);
 }
 
 /* The origin for a ray leaving point p (error bound err) with geometric normal ng (unit) in
@@ -79,11 +87,11 @@ RT_FN vec3 rt_spawn_origin(vec3 p, vec3 err, vec3 ng, vec3 dir)
     RT_PRECISE vec3 n = v3_dot(ng, dir) < 0.0f ? v3_neg(ng) : ng;
     RT_PRECISE vec3 o = v3_add(p, v3_scale(n, d));
     if (n.x != 0.0f)
-        o.x = rt_next_float(o.x, n.x > 0.0f);
+        o.x = rt_spawn_push(o.x, n.x > 0.0f);
     if (n.y != 0.0f)
-        o.y = rt_next_float(o.y, n.y > 0.0f);
+        o.y = rt_spawn_push(o.y, n.y > 0.0f);
     if (n.z != 0.0f)
-        o.z = rt_next_float(o.z, n.z > 0.0f);
+        o.z = rt_spawn_push(o.z, n.z > 0.0f);
     return o;
 }
 

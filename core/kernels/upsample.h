@@ -85,7 +85,7 @@ RT_FN float rt_upsample_range(RtFrame f, RtGBufferTexel p, RtGBufferTexel q)
     RT_PRECISE float k = rt_maxf(f.sigma_normal, 0.0f) + 0.5f;
     RT_PRECISE float e = rt_negf(a * a);
     RT_PRECISE float g = rt_exp(e) * rt_powu(rt_maxf(nd, 0.0f), rt_float_to_uint(rt_minf(k, 1024.0f)));
-    return rt_ftz(g); /* a GPU flushes a denormal weight: so do both (test_ftz) */
+    return g;
 }
 
 /* retrace (rt_retrace_needed): whether p lies on q's tangent plane, within RT_RETRACE_PLANE of p's depth. The range
