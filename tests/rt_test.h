@@ -2,6 +2,7 @@
  * test exits 1 at the end; nothing here can pass without checking something. */
 #ifndef RT_TEST_H
 #define RT_TEST_H
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -64,6 +65,31 @@ static inline void rt_test_bad_file_message(const char *variant, const char *pat
 {
     CHECK(msg && strstr(msg, path) == msg && !strchr(msg, '\n'), "%s: message '%s'", path, msg ? msg : "");
     printf("%s -> %s\n", variant, msg ? msg : "");
+}
+
+/* The texels (n of `words` 32-bit words each, rows of `width`) in which two pass images differ,
+ * checked to be none; the first is printed with both values, a's named na and b's nb. */
+static inline size_t rt_test_image_diffs(const char *tag, const char *what, const void *a, const void *b, size_t n,
+                                         size_t words, size_t width, const char *na, const char *nb)
+{
+    const uint32_t *x = a, *y = b;
+    size_t differ = 0;
+    for (size_t i = 0; i < n; ++i) {
+        size_t w = 0;
+        while (w < words && x[i * words + w] == y[i * words + w])
+            ++w;
+        if (w == words)
+            continue;
+        if (differ++ == 0) {
+            float fx, fy;
+            memcpy(&fx, &x[i * words + w], sizeof fx);
+            memcpy(&fy, &y[i * words + w], sizeof fy);
+            printf("  %s: %s first differs at pixel (%zu, %zu), word %zu: %s %a, %s %a\n", tag, what, i % width,
+                   i / width, w, na, (double)fx, nb, (double)fy);
+        }
+    }
+    CHECK(differ == 0, "%s: %zu of %zu %s texels differ between %s and %s", tag, differ, n, what, nb, na);
+    return differ;
 }
 
 static inline int rt_test_finish(const char *name)

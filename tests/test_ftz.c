@@ -12,9 +12,10 @@
  * (0 on the GPU), and a shadow ray leaving the floor (y = 0) from the smallest normal float above
  * it met the floor at t = +0 on the GPU and -0 in C (a lost light sample in 21 % of kernel-check's
  * pixels). The first two frames below are those two. With spawn.h's old step from zero this
- * test fails 8 of its checks, the first frame at its low-res pixel 11 as kernel-check did on the
- * GPU; the flushes of rt_exp, rt_powu and the upsampling weights are not exercised by these
- * frames (they are there because a GPU flushes those values too). */
+ * test fails, the first frame at its low-res pixel 11 with the value kernel-check's GL gave there
+ * on the H200 (0x1.2ed6a4p-5), and cornell at 16 spp too; the flushes of rt_exp, rt_powu and the
+ * upsampling weight are not exercised by these frames (they are there because a GPU flushes
+ * those values too). */
 #include "backend_cpu/rt_cpu.h"
 #include "core/rt_frame.h"
 #include "rt_test.h"
@@ -50,23 +51,6 @@ static rt_cpu_renderer *renderer(int flush)
     return r;
 }
 
-/* whether two images of n elements of `words` 32-bit words each are equal (else the first
- * differing word is reported) */
-static int same(const char *what, const char *pass, const void *a, const void *b, size_t n, size_t words)
-{
-    if (!a && !b)
-        return 1;
-    REQUIRE(a && b, "%s: %s image missing on one side", what, pass);
-    const uint32_t *x = a, *y = b;
-    size_t diff = 0, first = 0;
-    for (size_t i = 0; i < n * words; ++i)
-        if (x[i] != y[i] && diff++ == 0)
-            first = i;
-    CHECK(diff == 0, "%s: %s: %zu words differ with flushed denormals; first: element %zu, word %zu: %08x (kept) vs %08x (flushed)",
-          what, pass, diff, first / words, first % words, x[first], y[first]);
-    return diff == 0;
-}
-
 static void check(rt_cpu_renderer *keep, rt_cpu_renderer *flush, const frame_case *c)
 {
     rt_scene *scene;
@@ -99,14 +83,15 @@ static void check(rt_cpu_renderer *keep, rt_cpu_renderer *flush, const frame_cas
     snprintf(what, sizeof what, "%s %ux%u, %u spp, scale %u, upsample %u, seed %u%s", c->scene, c->w, c->h, c->spp,
              c->scale, c->upsample, c->seed, c->nee ? ", nee" : "");
     const size_t full = (size_t)c->w * c->h, lo = (size_t)f.lo_width * f.lo_height;
-    int ok = same(what, "gbuffer", a.gbuf, b.gbuf, full, sizeof *a.gbuf / 4);
-    ok &= same(what, "indirect", a.lowres, b.lowres, lo, 4);
+    const char *k = "kept", *z = "flushed";
+    size_t bad = rt_test_image_diffs(what, "G-buffer", a.gbuf, b.gbuf, full, sizeof *a.gbuf / 4, c->w, k, z);
+    bad += rt_test_image_diffs(what, "indirect", a.lowres, b.lowres, lo, 4, f.lo_width, k, z);
     if (c->scale > 1) {
-        ok &= same(what, "rows", a.rows, b.rows, (size_t)c->w * f.lo_height, 4);
-        ok &= same(what, "upsampled", a.upsampled, b.upsampled, full, 4);
+        bad += rt_test_image_diffs(what, "upsample rows", a.rows, b.rows, (size_t)c->w * f.lo_height, 4, c->w, k, z);
+        bad += rt_test_image_diffs(what, "upsample cols", a.upsampled, b.upsampled, full, 4, c->w, k, z);
     }
-    ok &= same(what, "color", a.color, b.color, full, 4);
-    if (ok)
+    bad += rt_test_image_diffs(what, "colour", a.color, b.color, full, 4, c->w, k, z);
+    if (bad == 0)
         printf("test_ftz: %s: every pass image identical\n", what);
     rt_cpu_images_free(&a);
     rt_cpu_images_free(&b);

@@ -125,26 +125,6 @@ static void write_failure(const char *tag, const uint8_t *cpu, const uint8_t *gl
     free(diff);
 }
 
-/* The first differing 32-bit word of two pass images (n texels of 'words' words each). */
-static size_t image_diffs(const char *tag, const char *what, const void *a, const void *b, size_t n, size_t words,
-                          uint32_t width)
-{
-    const uint32_t *x = a, *y = b;
-    size_t differ = 0;
-    for (size_t i = 0; i < n; ++i) {
-        size_t w = 0;
-        while (w < words && x[i * words + w] == y[i * words + w])
-            ++w;
-        if (w == words)
-            continue;
-        if (differ++ == 0)
-            printf("  %s: %s first differs at pixel (%zu, %zu), word %zu: CPU %a, GL %a\n", tag, what, i % width,
-                   i / width, w, (double)rt_as_float(x[i * words + w]), (double)rt_as_float(y[i * words + w]));
-    }
-    CHECK(differ == 0, "%s: %zu of %zu %s texels differ between GL and CPU", tag, differ, n, what);
-    return differ;
-}
-
 static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, uint32_t scale)
 {
     char path[1024], tag[128];
@@ -267,13 +247,13 @@ static void check_scene(const char *arg, uint32_t w, uint32_t h, uint32_t spp, u
     CHECK(nodes_pct >= 99.99, "%s: nodes visited identical for %.3f%% < 99.99%%", tag, nodes_pct);
     CHECK(hit_same == n, "%s: %zu camera rays differ between GL and C", tag, n - hit_same);
     const size_t lo = (size_t)frame.lo_width * frame.lo_height;
-    size_t bad = image_diffs(tag, "G-buffer", cpu.gbuf, gl.gbuf, n, sizeof(RtGBufferTexel) / 4, w);
-    bad += image_diffs(tag, "indirect", cpu.lowres, gl.lowres, lo, 4, frame.lo_width);
+    size_t bad = rt_test_image_diffs(tag, "G-buffer", cpu.gbuf, gl.gbuf, n, sizeof(RtGBufferTexel) / 4, w, "CPU", "GL");
+    bad += rt_test_image_diffs(tag, "indirect", cpu.lowres, gl.lowres, lo, 4, frame.lo_width, "CPU", "GL");
     if (scale > 1u) {
-        bad += image_diffs(tag, "upsample rows", cpu.rows, gl.rows, (size_t)w * frame.lo_height, 4, w);
-        bad += image_diffs(tag, "upsample cols", cpu.upsampled, gl.upsampled, n, 4, w);
+        bad += rt_test_image_diffs(tag, "upsample rows", cpu.rows, gl.rows, (size_t)w * frame.lo_height, 4, w, "CPU", "GL");
+        bad += rt_test_image_diffs(tag, "upsample cols", cpu.upsampled, gl.upsampled, n, 4, w, "CPU", "GL");
     }
-    bad += image_diffs(tag, "colour", cpu.color, gl.color, n, 4, w);
+    bad += rt_test_image_diffs(tag, "colour", cpu.color, gl.color, n, 4, w, "CPU", "GL");
     if (g_retrace) { /* the re-trace pass ran on some pixels, or the comparison shows nothing new */
         view.gbuf = cpu.gbuf;
         view.lowres = cpu.lowres;
